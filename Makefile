@@ -1,0 +1,50 @@
+# The two commands that matter: `make demo` and `make test`. Both install what is missing first.
+BUILD ?= build
+JOBS ?= 2
+CMAKE_FLAGS ?=
+DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev libcli11-dev \
+        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
+DEMO := out/demo
+
+.PHONY: all deps build test demo bench sanitize format clean
+
+all: build
+
+deps:
+	@missing=$$(for p in $(DEPS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing $$missing"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; \
+	else echo "make deps: all Debian packages present"; fi
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j$(JOBS)
+
+test: deps build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+# Evolve a tea-box detector from two of the generated demo images, apply it to the others.
+demo: deps build
+	$(BUILD)/bin/icv-make-demo --out $(DEMO)/data --seed 1
+	$(BUILD)/bin/cgpip-evolve --dataset $(DEMO)/data/manifest.json --time-budget 20 --augment 2 \
+	  --seed 1 --out $(DEMO)/teabox.json --log $(DEMO)/run.jsonl --stats $(DEMO)/stats.json
+	$(BUILD)/bin/cgpip-score $(DEMO)/teabox.json --dataset $(DEMO)/data/manifest.json --overlay $(DEMO)/overlays
+
+bench: deps build
+	tests/perf/run_benchmarks.sh $(BUILD)
+
+# The unit tests under AddressSanitizer and UndefinedBehaviorSanitizer.
+sanitize: deps
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DICV_SANITIZE=ON -DICV_BUILD_BENCH=OFF
+	cmake --build build-asan -j$(JOBS)
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j$(JOBS) -L unit
+
+format:
+	find cgpip tools tests datasets -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD) build-asan out

@@ -1,0 +1,119 @@
+// The island model: islands of (1 + lambda) evolution strategies, synchronised periodically.
+#pragma once
+
+#include "cgpip/evaluate.hpp"
+#include "cgpip/genome.hpp"
+#include "cgpip/rng.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cgpip {
+
+struct EvolveConfig {
+  int nodes = 50;
+  int islands = 8;
+  int offspring = 4;             // lambda of each island's 1+lambda strategy
+  double mutation_rate = 0.10;   // share of all genes redrawn in an offspring
+  int sync_interval = 10;        // generations between synchronisations
+  std::uint64_t seed = 1;
+  int threads = 0;               // 0: all cores
+  std::int64_t max_evals = -1;   // evaluations in all (initial parents included); -1: no limit
+  double time_budget = 0.0;      // seconds; 0: no limit
+  double target_fitness = 0.0;   // stop once the best fitness is at most this
+  bool parsimony = true;         // among equally fit individuals prefer fewer active nodes
+};
+
+// Throws InputError naming the flag when a value is out of range.
+void validate(const EvolveConfig& config);
+
+struct SyncRecord {
+  std::int64_t generation = 0;
+  std::int64_t evaluations = 0;
+  double best_fitness = 1.0;
+  double best_mcc = 0.0;
+  int active_nodes = 0;
+  double elapsed = 0.0;
+};
+
+struct EvolveStats {
+  std::int64_t evaluations = 0;        // individuals scored (skipped identical offspring included)
+  std::int64_t evaluated = 0;          // individuals actually run on the images
+  std::int64_t skipped_identical = 0;  // offspring whose active graph equals the parent's
+  std::int64_t computed_nodes = 0;
+  std::int64_t reused_nodes = 0;
+  double wall_seconds = 0.0;
+  double evaluations_per_second() const {
+    return wall_seconds > 0 ? static_cast<double>(evaluations) / wall_seconds : 0.0;
+  }
+};
+
+enum class StopReason { kMaxEvals, kTimeBudget, kTargetFitness, kInterrupted };
+const char* to_string(StopReason r);
+
+class Evolution {
+ public:
+  // `set` must outlive the evolution.
+  Evolution(const TrainingSet& set, EvolveConfig config);
+
+  // Called after every synchronisation (and once at the end) with the state there.
+  using SyncCallback = std::function<void(const SyncRecord&)>;
+
+  // Runs until a stop condition; `interrupt` (may be null) is polled every generation.
+  StopReason run(const SyncCallback& on_sync, const std::atomic<bool>* interrupt = nullptr);
+
+  const Genome& best() const { return best_.genome; }
+  const Evaluation& best_evaluation() const { return best_.eval; }
+  const EvolveStats& stats() const { return stats_; }
+  std::int64_t generation() const { return generation_; }
+  const EvolveConfig& config() const { return config_; }
+
+  // The whole search state at the last synchronisation, for --checkpoint / --resume.
+  nlohmann::json checkpoint() const;
+  // Restores a checkpoint taken with the same training set and configuration (max_evals,
+  // time_budget and threads may differ). Throws InputError when it does not fit.
+  void restore(const nlohmann::json& j, const std::string& origin);
+
+ private:
+  struct Individual {
+    Genome genome;
+    Phenotype phenotype;
+    Evaluation eval;
+    std::shared_ptr<const NodeCache> cache;  // shared by identical copies (after a sync)
+  };
+  struct Island {
+    Individual parent;
+    Rng rng;
+    EvolveStats counts;  // this island's share of the epoch, summed at each synchronisation
+    int generations_run = 0;
+  };
+
+  void initialise();
+  void run_island_generations(Island& island, int island_index, int generations,
+                              const std::function<bool()>& should_stop);
+  bool better(const Evaluation& a, const Evaluation& b) const;
+  bool better_or_equal(const Evaluation& a, const Evaluation& b) const;
+  Individual make_individual(Genome genome, EvalCounters& counters) const;
+  std::uint64_t training_fingerprint() const;
+  int best_island() const;
+  void synchronise();
+  int offspring_allowed(int island_index, std::int64_t generation_offset) const;
+
+  const TrainingSet& set_;
+  EvolveConfig config_;
+  std::vector<Island> islands_;
+  Individual best_;
+  EvolveStats stats_;
+  std::int64_t generation_ = 0;
+  std::int64_t epoch_start_evaluations_ = 0;
+  double elapsed_before_ = 0.0;  // wall seconds of the run before a resume
+  int mutations_ = 1;
+};
+
+}  // namespace cgpip

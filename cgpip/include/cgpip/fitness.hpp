@@ -1,0 +1,36 @@
+// Confusion counts and the Matthews correlation coefficient, the CGP-IP fitness.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+
+namespace cgpip {
+
+// Pixel counts of a binary prediction against a mask. Mask pixels other than 0 and 255 are
+// "don't care" and are not counted.
+struct Counts {
+  std::int64_t tp = 0, fp = 0, tn = 0, fn = 0;
+  Counts& operator+=(const Counts& o) {
+    tp += o.tp;
+    fp += o.fp;
+    tn += o.tn;
+    fn += o.fn;
+    return *this;
+  }
+  std::int64_t total() const { return tp + fp + tn + fn; }
+};
+
+// MCC = (TP*TN - FP*FN) / sqrt((TP+FP)(TP+FN)(TN+FP)(TN+FN)), 0 when the denominator is 0.
+double mcc(const Counts& c);
+
+// Fitness f = 1 - |MCC|: lower is better, 0 is perfect.
+inline double fitness_from_mcc(double m) { return 1.0 - (m < 0 ? -m : m); }
+
+// Counts of (values > threshold) against an 8-bit mask; values CV_32FC1, same size as mask.
+Counts count_thresholded(const cv::Mat& values, float threshold, const cv::Mat& mask8);
+
+// Counts of a binary 8-bit prediction (non-zero = object) against a mask.
+Counts count_binary(const cv::Mat& prediction8, const cv::Mat& mask8);
+
+}  // namespace cgpip

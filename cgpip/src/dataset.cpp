@@ -1,0 +1,183 @@
+#include "cgpip/dataset.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace cgpip {
+
+namespace {
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+PairPath pair_from_json(const nlohmann::json& entry, const fs::path& base, const fs::path& file,
+                        const std::string& where) {
+  if (!entry.is_object() || !entry.contains("image") || !entry.contains("mask") ||
+      !entry["image"].is_string() || !entry["mask"].is_string()) {
+    throw InputError(quoted(file) + ": " + where + " must be an object with string fields 'image' and 'mask'");
+  }
+  return {base / entry["image"].get<std::string>(), base / entry["mask"].get<std::string>()};
+}
+
+}  // namespace
+
+Manifest load_manifest(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(quoted(file) + ": cannot open the dataset manifest");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(quoted(file) + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object()) throw InputError(quoted(file) + ": a manifest must be a JSON object");
+  if (j.value("format", std::string()) != "cgpip-dataset") {
+    throw InputError(quoted(file) + ": 'format' must be \"cgpip-dataset\"");
+  }
+  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1) {
+    throw InputError(quoted(file) + ": unsupported manifest 'version' (this tool reads version 1)");
+  }
+  Manifest m;
+  m.name = j.value("name", file.stem().string());
+  const fs::path base = file.parent_path();
+  for (const char* key : {"train", "test"}) {
+    if (!j.contains(key)) continue;
+    if (!j[key].is_array()) throw InputError(quoted(file) + ": '" + key + "' must be an array");
+    auto& target = std::string(key) == "train" ? m.train : m.test;
+    std::size_t i = 0;
+    for (const auto& entry : j[key]) {
+      target.push_back(pair_from_json(entry, base, file, std::string(key) + "[" + std::to_string(i++) + "]"));
+    }
+  }
+  if (m.train.empty()) throw InputError(quoted(file) + ": the manifest has no training pair ('train' is empty)");
+  return m;
+}
+
+PairPath parse_pair_argument(const std::string& argument) {
+  const auto colon = argument.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == argument.size()) {
+    throw InputError("--train '" + argument + "': expected IMAGE:MASK");
+  }
+  return {argument.substr(0, colon), argument.substr(colon + 1)};
+}
+
+cv::Size working_size(cv::Size original, int max_side) {
+  const int longer = std::max(original.width, original.height);
+  if (max_side <= 0 || longer <= max_side) return original;
+  const double s = static_cast<double>(max_side) / longer;
+  return {std::max(1, static_cast<int>(std::lround(original.width * s))),
+          std::max(1, static_cast<int>(std::lround(original.height * s)))};
+}
+
+cv::Mat to_working_scale(const cv::Mat& image, int max_side) {
+  const cv::Size size = working_size(image.size(), max_side);
+  if (size == image.size()) return image;
+  cv::Mat out;
+  cv::resize(image, out, size, 0, 0, cv::INTER_AREA);
+  return out;
+}
+
+cv::Mat mask_to_working_scale(const cv::Mat& mask, int max_side) {
+  const cv::Size size = working_size(mask.size(), max_side);
+  if (size == mask.size()) return mask;
+  cv::Mat out;
+  cv::resize(mask, out, size, 0, 0, cv::INTER_NEAREST);
+  return out;
+}
+
+cv::Mat read_image(const fs::path& file) {
+  if (!fs::exists(file)) throw InputError(quoted(file) + ": no such file");
+  cv::Mat image;
+  try {
+    image = cv::imread(file.string(), cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+  }
+  if (image.empty()) throw InputError(quoted(file) + ": not a readable image");
+  return image;
+}
+
+cv::Mat read_mask(const fs::path& file) {
+  if (!fs::exists(file)) throw InputError(quoted(file) + ": no such file");
+  cv::Mat mask;
+  try {
+    mask = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception&) {
+  }
+  if (mask.empty()) throw InputError(quoted(file) + ": not a readable mask image");
+  return mask;
+}
+
+std::vector<LabelledImage> load_pairs(const std::vector<PairPath>& pairs, int max_side) {
+  std::vector<LabelledImage> out;
+  for (const auto& pair : pairs) {
+    cv::Mat image = read_image(pair.image);
+    cv::Mat mask = read_mask(pair.mask);
+    if (image.size() != mask.size()) {
+      std::ostringstream msg;
+      msg << quoted(pair.mask) << ": mask is " << mask.cols << "x" << mask.rows << " but image "
+          << quoted(pair.image) << " is " << image.cols << "x" << image.rows;
+      throw InputError(msg.str());
+    }
+    out.push_back({to_working_scale(image, max_side), mask_to_working_scale(mask, max_side),
+                   pair.image.string()});
+  }
+  return out;
+}
+
+void require_both_classes(const std::vector<LabelledImage>& set, const std::string& what) {
+  if (set.empty()) throw InputError(what + ": no labelled image");
+  std::int64_t object = 0, background = 0;
+  for (const auto& li : set) {
+    object += cv::countNonZero(li.mask == 255);
+    background += cv::countNonZero(li.mask == 0);
+  }
+  if (object == 0) throw InputError(what + ": no mask has an object pixel (255)");
+  if (background == 0) throw InputError(what + ": no mask has a background pixel (0)");
+}
+
+void write_file_atomically(const fs::path& file, const std::string& bytes) {
+  const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  if (!fs::is_directory(dir)) throw InputError(quoted(file) + ": folder " + quoted(dir) + " does not exist");
+  const fs::path temp = dir / ("." + file.filename().string() + ".tmp" + std::to_string(::getpid()));
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(quoted(file) + ": cannot write (" + quoted(dir) + " is not writable)");
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(temp, ec);
+      throw InputError(quoted(file) + ": write failed");
+    }
+  }
+  std::error_code ec;
+  fs::rename(temp, file, ec);
+  if (ec) {
+    fs::remove(temp, ec);
+    throw InputError(quoted(file) + ": cannot replace the file (" + ec.message() + ")");
+  }
+}
+
+void write_image_atomically(const fs::path& file, const cv::Mat& image) {
+  std::vector<unsigned char> buffer;
+  bool ok = false;
+  try {
+    ok = cv::imencode(file.extension().string(), image, buffer);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw InputError(quoted(file) + ": cannot encode an image with this file extension");
+  write_file_atomically(file, std::string(buffer.begin(), buffer.end()));
+}
+
+}  // namespace cgpip

@@ -1,0 +1,144 @@
+#include "cgpip/evaluate.hpp"
+
+#include "cgpip/rng.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace cgpip {
+
+namespace {
+
+// The image of slot `slot` for image `i`: a channel, or an earlier step's output.
+const cv::Mat& slot_image(int slot, const Channels& channels, const std::vector<cv::Mat>& steps) {
+  return slot < kNumChannels ? channels[static_cast<std::size_t>(slot)]
+                             : steps[static_cast<std::size_t>(slot - kNumChannels)];
+}
+
+cv::Mat run_step(const Step& s, const Channels& channels, const std::vector<cv::Mat>& outputs) {
+  const FunctionSpec& spec = function_table()[static_cast<std::size_t>(s.function)];
+  if (spec.input_move != InputMove::kNone) return channels[static_cast<std::size_t>(s.channel)];
+  const cv::Mat& a = slot_image(s.src0, channels, outputs);
+  const cv::Mat& b = slot_image(s.src1, channels, outputs);
+  return spec.eval(a, b, s.params);
+}
+
+}  // namespace
+
+LabelledImage augment(const LabelledImage& li, const AugmentConfig& config, Rng& rng) {
+  const double brightness = rng.uniform(-config.brightness, config.brightness) * 255.0;
+  const double contrast = 1.0 + rng.uniform(-config.contrast, config.contrast);
+  const double gamma = std::exp(rng.uniform(-config.gamma, config.gamma));
+  double gain[3];
+  for (double& g : gain) g = 1.0 + rng.uniform(-config.colour, config.colour);
+  const double scale = config.scale_jitter > 0 ? 1.0 + rng.uniform(-config.scale_jitter, config.scale_jitter) : 1.0;
+  const std::uint64_t noise_seed = rng.next();
+
+  cv::Mat f;
+  li.image.convertTo(f, CV_32F, 1.0 / 255.0);
+  cv::pow(f, gamma, f);
+  const cv::Scalar mean = cv::mean(f);
+  const double m = (mean[0] + mean[1] + mean[2]) / 3.0;
+  std::vector<cv::Mat> planes;
+  cv::split(f, planes);
+  for (std::size_t c = 0; c < planes.size() && c < 3; ++c) {
+    planes[c] = ((planes[c] - m) * contrast + m) * (255.0 * gain[c]) + brightness;
+  }
+  cv::merge(planes, f);
+  if (config.noise > 0) {
+    cv::Mat noise(f.size(), f.type());
+    cv::RNG cv_rng(noise_seed);
+    cv_rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(config.noise));
+    f += noise;
+  }
+  LabelledImage out;
+  f.convertTo(out.image, CV_8U);  // saturates to 0..255
+  out.mask = li.mask;
+  out.name = li.name + "#augmented";
+  if (scale != 1.0) {
+    const cv::Size size(std::max(1, static_cast<int>(std::lround(li.image.cols * scale))),
+                        std::max(1, static_cast<int>(std::lround(li.image.rows * scale))));
+    cv::resize(out.image, out.image, size, 0, 0, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::resize(li.mask, out.mask, size, 0, 0, cv::INTER_NEAREST);
+  }
+  return out;
+}
+
+TrainingSet make_training_set(const std::vector<LabelledImage>& images, const AugmentConfig& config,
+                              std::uint64_t seed) {
+  TrainingSet set;
+  for (const auto& li : images) {
+    set.inputs.push_back(make_channels(li.image));
+    set.masks.push_back(li.mask);
+  }
+  set.originals = static_cast<int>(images.size());
+  Rng rng(seed ^ 0x4155474dULL);
+  for (int k = 0; k < config.copies; ++k) {
+    for (const auto& li : images) {
+      const LabelledImage a = augment(li, config, rng);
+      set.inputs.push_back(make_channels(a.image));
+      set.masks.push_back(a.mask);
+    }
+  }
+  return set;
+}
+
+Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent,
+                    NodeCache* out, EvalCounters& counters) {
+  const std::size_t n_images = set.inputs.size();
+  // outputs[image][step]
+  std::vector<std::vector<cv::Mat>> outputs(n_images, std::vector<cv::Mat>(ph.steps.size()));
+  for (std::size_t j = 0; j < ph.steps.size(); ++j) {
+    const Step& s = ph.steps[j];
+    const std::vector<cv::Mat>* reused = nullptr;
+    if (parent) {
+      if (auto it = parent->find(s.key); it != parent->end()) reused = &it->second;
+    }
+    if (!reused && out) {
+      // A subgraph computed twice in one individual is computed once.
+      if (auto it = out->find(s.key); it != out->end()) reused = &it->second;
+    }
+    if (reused) {
+      for (std::size_t i = 0; i < n_images; ++i) outputs[i][j] = (*reused)[i];
+      ++counters.reused_nodes;
+    } else {
+      for (std::size_t i = 0; i < n_images; ++i) outputs[i][j] = run_step(s, set.inputs[i], outputs[i]);
+      ++counters.computed_nodes;
+    }
+    if (out) {
+      auto& slot = (*out)[s.key];
+      if (slot.empty()) {
+        slot.resize(n_images);
+        for (std::size_t i = 0; i < n_images; ++i) slot[i] = outputs[i][j];
+      }
+    }
+  }
+  Evaluation e;
+  for (std::size_t i = 0; i < n_images; ++i) {
+    const cv::Mat& result = slot_image(ph.output_slot, set.inputs[i], outputs[i]);
+    e.counts += count_thresholded(result, ph.threshold, set.masks[i]);
+  }
+  e.mcc = mcc(e.counts);
+  e.fitness = fitness_from_mcc(e.mcc);
+  e.active_nodes = static_cast<int>(ph.steps.size());
+  return e;
+}
+
+cv::Mat run_phenotype(const Phenotype& ph, const Channels& channels) {
+  std::vector<cv::Mat> outputs(ph.steps.size());
+  for (std::size_t j = 0; j < ph.steps.size(); ++j) outputs[j] = run_step(ph.steps[j], channels, outputs);
+  return slot_image(ph.output_slot, channels, outputs);
+}
+
+cv::Mat apply_filter(const LoadedGenome& genome, const cv::Mat& image_bgr8) {
+  const cv::Mat working = to_working_scale(image_bgr8, genome.max_side);
+  const Phenotype ph = decode(genome.genome);
+  const cv::Mat result = run_phenotype(ph, make_channels(working));
+  cv::Mat mask = genome.inverted() ? (result <= ph.threshold) : (result > ph.threshold);
+  if (mask.size() != image_bgr8.size()) cv::resize(mask, mask, image_bgr8.size(), 0, 0, cv::INTER_NEAREST);
+  return mask;
+}
+
+}  // namespace cgpip

@@ -1,0 +1,97 @@
+// Checkpoints: the search state at a synchronisation, enough to continue the same run exactly.
+#include "cgpip/evolve.hpp"
+
+namespace cgpip {
+
+namespace {
+
+std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t size) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 0x100000001b3ULL;
+  return h;
+}
+
+nlohmann::json config_json(const EvolveConfig& c) {
+  // Only what shapes the search; the stop conditions and threads may change on resume.
+  return {{"nodes", c.nodes},           {"islands", c.islands},
+          {"offspring", c.offspring},   {"mutation_rate", c.mutation_rate},
+          {"sync_interval", c.sync_interval}, {"seed", c.seed},
+          {"parsimony", c.parsimony}};
+}
+
+}  // namespace
+
+std::uint64_t Evolution::training_fingerprint() const {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (std::size_t i = 0; i < set_.inputs.size(); ++i) {
+    for (const cv::Mat& m : {set_.masks[i], set_.inputs[i][0], set_.inputs[i][4]}) {
+      const cv::Mat c = m.isContinuous() ? m : m.clone();
+      h = fnv(h, c.data, c.total() * c.elemSize());
+    }
+  }
+  return h;
+}
+
+nlohmann::json Evolution::checkpoint() const {
+  nlohmann::json islands = nlohmann::json::array();
+  for (const auto& island : islands_) {
+    const auto& s = island.rng.state();
+    islands.push_back({{"genome", genome_to_json(island.parent.genome, {})},
+                       {"rng", {s[0], s[1], s[2], s[3]}}});
+  }
+  return {{"format", "cgpip-checkpoint"},
+          {"version", 1},
+          {"config", config_json(config_)},
+          {"training_fingerprint", training_fingerprint()},
+          {"generation", generation_},
+          {"elapsed", stats_.wall_seconds},
+          {"stats",
+           {{"evaluations", stats_.evaluations},
+            {"evaluated", stats_.evaluated},
+            {"skipped_identical", stats_.skipped_identical},
+            {"computed_nodes", stats_.computed_nodes},
+            {"reused_nodes", stats_.reused_nodes}}},
+          {"islands", islands}};
+}
+
+void Evolution::restore(const nlohmann::json& j, const std::string& origin) {
+  try {
+    if (!j.is_object() || j.value("format", std::string()) != "cgpip-checkpoint" || j.value("version", 0) != 1) {
+      throw InputError(origin + ": not a cgpip checkpoint (format \"cgpip-checkpoint\", version 1)");
+    }
+    if (j.at("config") != config_json(config_)) {
+      throw InputError(origin + ": the checkpoint was made with other search settings (" + j.at("config").dump() +
+                       "); give the same --nodes, --islands, --offspring, --mutation-rate, --sync-interval, "
+                       "--seed and --parsimony");
+    }
+    if (j.at("training_fingerprint").get<std::uint64_t>() != training_fingerprint()) {
+      throw InputError(origin + ": the checkpoint was made on other training images or settings");
+    }
+    const auto& jislands = j.at("islands");
+    if (!jislands.is_array() || jislands.size() != islands_.size()) throw InputError(origin + ": wrong number of islands");
+    EvalCounters counters;
+    for (std::size_t i = 0; i < islands_.size(); ++i) {
+      const auto& ji = jislands[i];
+      Genome g = genome_from_json(ji.at("genome"), origin + ": island " + std::to_string(i)).genome;
+      if (static_cast<int>(g.nodes.size()) != config_.nodes) throw InputError(origin + ": genome size differs from --nodes");
+      std::array<std::uint64_t, 4> state{};
+      for (std::size_t k = 0; k < 4; ++k) state[k] = ji.at("rng").at(k).get<std::uint64_t>();
+      islands_[i].rng.set_state(state);
+      islands_[i].parent = make_individual(std::move(g), counters);
+    }
+    generation_ = j.at("generation").get<std::int64_t>();
+    elapsed_before_ = j.at("elapsed").get<double>();
+    const auto& js = j.at("stats");
+    stats_.evaluations = js.at("evaluations").get<std::int64_t>();
+    stats_.evaluated = js.at("evaluated").get<std::int64_t>();
+    stats_.skipped_identical = js.at("skipped_identical").get<std::int64_t>();
+    stats_.computed_nodes = js.at("computed_nodes").get<std::int64_t>();
+    stats_.reused_nodes = js.at("reused_nodes").get<std::int64_t>();
+    stats_.wall_seconds = elapsed_before_;
+    best_ = islands_[static_cast<std::size_t>(best_island())].parent;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(origin + ": malformed checkpoint (" + std::string(e.what()) + ")");
+  }
+}
+
+}  // namespace cgpip

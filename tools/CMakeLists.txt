@@ -1,0 +1,12 @@
+add_library(icv_tool_common STATIC common/cli.cpp)
+target_include_directories(icv_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(icv_tool_common PUBLIC cgpip CLI11::CLI11)
+
+function(icv_add_tool name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE icv_tool_common ${ARGN})
+endfunction()
+
+icv_add_tool(cgpip-evolve cgpip_evolve.cpp TBB::tbb)
+icv_add_tool(cgpip-apply cgpip_apply.cpp)
+icv_add_tool(cgpip-score cgpip_score.cpp)

@@ -1,0 +1,223 @@
+// cgpip-evolve: evolve an image filter from labelled images with CGP-IP.
+#include "cgpip/evolve.hpp"
+#include "cgpip/functions.hpp"
+#include "common/cli.hpp"
+#include "common/training_flags.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <ctime>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted = true; }
+
+std::string uses_text(std::uint8_t uses) {
+  std::string s;
+  const auto add = [&](std::uint8_t flag, const char* name) {
+    if (uses & flag) s += (s.empty() ? "" : ",") + std::string(name);
+  };
+  add(cgpip::kUsesP0, "p0");
+  add(cgpip::kUsesP1, "p1");
+  add(cgpip::kUsesP2, "p2");
+  add(cgpip::kUsesGaborFreq, "gabor_frequency");
+  add(cgpip::kUsesGaborOrient, "gabor_orientation");
+  return s.empty() ? "-" : s;
+}
+
+int list_functions(bool json) {
+  const auto table = cgpip::function_table();
+  if (json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& f : table) {
+      out.push_back({{"name", f.name}, {"arity", f.arity}, {"genes", uses_text(f.uses)},
+                     {"method", f.method}, {"doc", f.doc}});
+    }
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  for (const auto& f : table) {
+    std::cout << std::left << std::setw(20) << f.name << " " << f.arity << "  " << std::setw(34)
+              << uses_text(f.uses) << " " << f.doc << "\n";
+  }
+  return 0;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::ostringstream s;
+  s << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
+  return s.str();
+}
+
+nlohmann::json read_json_file(const std::string& file, const std::string& flag) {
+  std::ifstream in(file);
+  if (!in) throw cgpip::InputError(flag + " '" + file + "': cannot open");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw cgpip::InputError(flag + " '" + file + "': not valid JSON (" + std::string(e.what()) + ")");
+  }
+}
+
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool enabled) : enabled_(enabled) {}
+  void update(const cgpip::SyncRecord& r, const cgpip::EvolveConfig& c) {
+    if (!enabled_) return;
+    const double evals = static_cast<double>(r.evaluations);
+    const double rate = r.elapsed > 0 ? evals / r.elapsed : 0.0;
+    std::ostringstream s;
+    s << "\r" << r.evaluations << " evals  best MCC " << std::fixed << std::setprecision(4) << r.best_mcc << "  "
+      << std::setprecision(0) << rate << " evals/s";
+    if (c.time_budget > 0) s << "  " << std::max(0.0, c.time_budget - r.elapsed) << " s left";
+    if (c.max_evals >= 0 && rate > 0) s << "  " << std::max(0.0, (static_cast<double>(c.max_evals) - evals) / rate) << " s to budget";
+    s << "   ";
+    std::cerr << s.str() << std::flush;
+    shown_ = true;
+  }
+  ~ProgressLine() {
+    if (shown_) std::cerr << "\n";
+  }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Evolve an image filter that finds an object, from labelled images (CGP-IP)."};
+  icv_tools::TrainingFlags training;
+  training.add_to(app);
+  cgpip::EvolveConfig config;
+  cgpip::AugmentConfig augment;
+  std::string out_file, log_file, stats_file, checkpoint_file, resume_file;
+  bool quiet = false, list = false, list_json = false, no_parsimony = false;
+  std::int64_t max_evals = -1;
+  double time_budget = -1;
+
+  app.add_option("--out", out_file, "Where to write the best genome (JSON)");
+  app.add_option("--max-evals", max_evals, "Stop after N evaluations (the initial parents included)")->check(CLI::NonNegativeNumber);
+  app.add_option("--time-budget", time_budget, "Stop after SECONDS (default 60 when no --max-evals is given)")->check(CLI::NonNegativeNumber);
+  app.add_option("--target-fitness", config.target_fitness, "Stop once the best fitness 1-|MCC| is at most F")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--seed", config.seed, "Random seed; the same seed gives the same genome for any --threads");
+  app.add_option("--threads", config.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  app.add_option("--nodes", config.nodes, "Nodes per genome")->check(CLI::Range(1, 10000));
+  app.add_option("--islands", config.islands, "Islands")->check(CLI::Range(1, 1024));
+  app.add_option("--offspring", config.offspring, "Offspring per island and generation (the lambda of 1+lambda)")->check(CLI::Range(1, 1024));
+  app.add_option("--mutation-rate", config.mutation_rate, "Share of all genes mutated in an offspring")->check(CLI::Range(1e-9, 1.0));
+  app.add_option("--sync-interval", config.sync_interval, "Generations between island synchronisations")->check(CLI::Range(1, 1000000));
+  app.add_flag("--no-parsimony", no_parsimony, "Do not prefer the shorter program among equally fit ones");
+  app.add_option("--augment", augment.copies, "Photometrically augmented copies of each training image")->check(CLI::Range(0, 64));
+  app.add_option("--augment-brightness", augment.brightness, "Brightness shift, share of 255 (+-)")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--augment-contrast", augment.contrast, "Contrast gain range (1 +- C)")->check(CLI::Range(0.0, 0.95));
+  app.add_option("--augment-gamma", augment.gamma, "Gamma range, exp(+-G)")->check(CLI::Range(0.0, 3.0));
+  app.add_option("--augment-colour", augment.colour, "Per-channel colour gain range (1 +- C)")->check(CLI::Range(0.0, 0.95));
+  app.add_option("--augment-noise", augment.noise, "Sensor noise sigma in grey levels")->check(CLI::Range(0.0, 128.0));
+  app.add_option("--scale-jitter", augment.scale_jitter, "Augmented copies are also resized by 1 +- S")->check(CLI::Range(0.0, 0.9));
+  app.add_option("--log", log_file, "Write one JSON line per synchronisation to FILE");
+  app.add_option("--stats", stats_file, "Write run statistics (JSON) to FILE at the end");
+  app.add_option("--checkpoint", checkpoint_file, "Write the search state to FILE (atomically) at every synchronisation");
+  app.add_option("--resume", resume_file, "Continue the run saved in a checkpoint FILE (same data and search flags)");
+  app.add_flag("--quiet,-q", quiet, "No progress line on stderr");
+  app.add_flag("--list-functions", list, "Print the function table and exit");
+  app.add_flag("--json", list_json, "With --list-functions: print it as JSON");
+
+  return icv_tools::run_tool("cgpip-evolve", app, argc, argv, [&]() -> int {
+    if (list) return list_functions(list_json);
+    if (list_json) throw cgpip::InputError("--json goes with --list-functions");
+    if (out_file.empty()) throw cgpip::InputError("--out is required (where to write the best genome)");
+    config.parsimony = !no_parsimony;
+    config.max_evals = max_evals;
+    config.time_budget = time_budget >= 0 ? time_budget : (max_evals >= 0 ? 0.0 : 60.0);
+    cgpip::validate(config);
+
+    // Everything the user can get wrong is checked before the run starts.
+    icv_tools::require_writable_file(out_file, "--out");
+    if (!log_file.empty()) icv_tools::require_writable_file(log_file, "--log");
+    if (!stats_file.empty()) icv_tools::require_writable_file(stats_file, "--stats");
+    if (!checkpoint_file.empty()) icv_tools::require_writable_file(checkpoint_file, "--checkpoint");
+    const auto images = training.load();
+    const cgpip::TrainingSet set = cgpip::make_training_set(images, augment, config.seed);
+    cgpip::Evolution evolution(set, config);
+    if (!resume_file.empty()) evolution.restore(read_json_file(resume_file, "--resume"), "--resume '" + resume_file + "'");
+
+    std::ofstream log;
+    if (!log_file.empty()) {
+      log.open(log_file, resume_file.empty() ? std::ios::trunc : std::ios::app);
+      if (!log) throw cgpip::InputError("--log '" + log_file + "': cannot open for writing");
+    }
+    std::signal(SIGINT, on_sigint);
+    ProgressLine progress(!quiet && icv_tools::stderr_is_terminal());
+    const cgpip::StopReason reason = evolution.run(
+        [&](const cgpip::SyncRecord& r) {
+          if (log.is_open()) {
+            const nlohmann::json line = {{"generation", r.generation},       {"evaluations", r.evaluations},
+                                         {"best_fitness", r.best_fitness},   {"best_mcc", r.best_mcc},
+                                         {"active_nodes", r.active_nodes},   {"elapsed", r.elapsed}};
+            log << line.dump() << "\n" << std::flush;
+          }
+          if (!checkpoint_file.empty()) cgpip::write_file_atomically(checkpoint_file, evolution.checkpoint().dump());
+          progress.update(r, config);
+        },
+        &g_interrupted);
+
+    const cgpip::Evaluation& best = evolution.best_evaluation();
+    const cgpip::EvolveStats& stats = evolution.stats();
+    nlohmann::json extra = {
+        {"training", training.describe(images)},
+        {"search",
+         {{"nodes", config.nodes}, {"islands", config.islands}, {"offspring", config.offspring},
+          {"mutation_rate", config.mutation_rate}, {"sync_interval", config.sync_interval},
+          {"parsimony", config.parsimony}, {"stop_reason", cgpip::to_string(reason)},
+          {"generations", evolution.generation()}}},
+        {"augmentation",
+         {{"copies", augment.copies}, {"brightness", augment.brightness}, {"contrast", augment.contrast},
+          {"gamma", augment.gamma}, {"colour", augment.colour}, {"noise", augment.noise},
+          {"scale_jitter", augment.scale_jitter}}},
+        {"generator", {{"tool", "cgpip-evolve"}, {"version", cgpip::kVersion}}},
+        {"created", utc_now()}};
+    cgpip::GenomeInfo info;
+    info.max_side = training.max_side;
+    info.fitness = best.fitness;
+    info.mcc = best.mcc;
+    info.seed = config.seed;
+    info.evaluations = stats.evaluations;
+    info.extra = &extra;
+    cgpip::write_file_atomically(out_file, cgpip::genome_to_json(evolution.best(), info).dump(2) + "\n");
+
+    if (!stats_file.empty()) {
+      const nlohmann::json s = {{"evaluations", stats.evaluations},
+                                {"evaluated", stats.evaluated},
+                                {"skipped_identical", stats.skipped_identical},
+                                {"computed_nodes", stats.computed_nodes},
+                                {"reused_nodes", stats.reused_nodes},
+                                {"wall_seconds", stats.wall_seconds},
+                                {"evaluations_per_second", stats.evaluations_per_second()},
+                                {"generations", evolution.generation()},
+                                {"threads", config.threads},
+                                {"stop_reason", cgpip::to_string(reason)},
+                                {"best_fitness", best.fitness},
+                                {"best_mcc", best.mcc},
+                                {"active_nodes", best.active_nodes}};
+      cgpip::write_file_atomically(stats_file, s.dump(2) + "\n");
+    }
+    if (!quiet) {
+      std::cerr << "cgpip-evolve: " << cgpip::to_string(reason) << " after " << stats.evaluations
+                << " evaluations in " << std::fixed << std::setprecision(1) << stats.wall_seconds << " s ("
+                << std::setprecision(0) << stats.evaluations_per_second() << "/s); training MCC "
+                << std::setprecision(4) << best.mcc << ", " << best.active_nodes << " active nodes -> " << out_file << "\n";
+    }
+    return icv_tools::kExitOk;
+  });
+}

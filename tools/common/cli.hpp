@@ -1,0 +1,61 @@
+// What every command-line tool shares: exit codes, one-line errors, and terminal progress.
+#pragma once
+
+#include "cgpip/dataset.hpp"
+#include "cgpip/version.hpp"
+
+#include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <iostream>
+#include <string>
+
+#include <unistd.h>
+
+namespace icv_tools {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;  // the run itself failed (not the user's input)
+inline constexpr int kExitUsage = 2;    // bad flags or bad input files
+
+inline bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
+
+// Runs a tool's body, mapping errors to one line on stderr and the exit codes above.
+inline int run_tool(const std::string& tool, CLI::App& app, int argc, char** argv,
+                    const std::function<int()>& body) {
+  app.set_version_flag("--version", std::string(tool) + " " + cgpip::kVersion);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << tool << ": " << e.what() << " (see --help)\n";
+    return kExitUsage;
+  }
+  try {
+    return body();
+  } catch (const cgpip::InputError& e) {
+    std::cerr << tool << ": " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const cv::Exception& e) {
+    std::cerr << tool << ": OpenCV error: " << e.err << "\n";
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    std::cerr << tool << ": " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+// Fails early, before any work, when `file` could not be written later.
+void require_writable_file(const std::string& file, const std::string& flag);
+// Fails early when `dir` is not a writable folder (creates it when its parent exists).
+void require_writable_dir(const std::string& dir, const std::string& flag);
+
+}  // namespace icv_tools

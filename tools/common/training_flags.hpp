@@ -1,0 +1,58 @@
+// The dataset flags shared by cgpip-evolve and cgpip-prune: --train, --dataset, --max-side.
+#pragma once
+
+#include "cgpip/dataset.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace icv_tools {
+
+struct TrainingFlags {
+  std::vector<std::string> train;
+  std::string dataset;
+  int max_side = 320;
+
+  void add_to(CLI::App& app) {
+    app.add_option("--train", train, "A training pair IMAGE:MASK (repeatable); mask 0 background, 255 object, other values don't care");
+    app.add_option("--dataset", dataset, "A dataset manifest (JSON, docs/dataset-manifest.md); its training pairs are used");
+    app.add_option("--max-side", max_side, "Shrink images whose longer side exceeds PX to that size (0: native size); recorded in the genome")
+        ->check(CLI::Range(0, 100000));
+  }
+
+  // The pairs to train on. Throws InputError when there are none or both kinds were given.
+  std::vector<cgpip::PairPath> pairs() const {
+    if (!train.empty() && !dataset.empty()) throw cgpip::InputError("give either --train or --dataset, not both");
+    if (train.empty() && dataset.empty()) throw cgpip::InputError("no training data: give --train IMAGE:MASK or --dataset MANIFEST");
+    std::vector<cgpip::PairPath> out;
+    if (!dataset.empty()) return cgpip::load_manifest(dataset).train;
+    for (const auto& t : train) out.push_back(cgpip::parse_pair_argument(t));
+    return out;
+  }
+
+  // Loads and checks the training images at the working scale.
+  std::vector<cgpip::LabelledImage> load() const {
+    auto images = cgpip::load_pairs(pairs(), max_side);
+    cgpip::require_both_classes(images, dataset.empty() ? std::string("--train") : "'" + dataset + "'");
+    return images;
+  }
+
+  // A description of the training set for the genome's provenance.
+  nlohmann::json describe(const std::vector<cgpip::LabelledImage>& images) const {
+    nlohmann::json pairs_json = nlohmann::json::array();
+    const auto paths = pairs();
+    for (std::size_t i = 0; i < paths.size() && i < images.size(); ++i) {
+      pairs_json.push_back({{"image", paths[i].image.string()},
+                            {"mask", paths[i].mask.string()},
+                            {"working_size", {images[i].image.cols, images[i].image.rows}}});
+    }
+    nlohmann::json j = {{"pairs", pairs_json}, {"max_side", max_side}};
+    if (!dataset.empty()) j["manifest"] = dataset;
+    return j;
+  }
+};
+
+}  // namespace icv_tools
