@@ -20,6 +20,7 @@ struct Params {
   int p2 = 0;            // int, [-16, 16]
   int gabor_freq = 0;    // int, [0, 16]
   int gabor_orient = 0;  // int, [-8, 8], units of pi/8
+  bool operator==(const Params&) const = default;
 };
 
 // Ranges of the parameter genes (inclusive).
