@@ -10,6 +10,8 @@ function(icv_add_test_dir dir name label)
   endif()
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main TBB::tbb)
+  # GCC 12 reports false -Wrestrict positives inside std::string concatenation.
+  target_compile_options(${name} PRIVATE -Wno-restrict)
   target_compile_definitions(${name} PRIVATE
     ICV_SHARED_DIR="${ICV_SHARED_DIR}"
     ICV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
