@@ -26,3 +26,6 @@ icv_add_test_dir(tools test_tools e2e cgpip)
 if(ICV_BUILD_BENCH)
   add_subdirectory(perf)
 endif()
+
+# The end-to-end tests run the built tools.
+add_dependencies(test_tools cgpip-evolve cgpip-apply cgpip-score icv-make-demo)
