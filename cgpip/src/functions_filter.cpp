@@ -1,0 +1,249 @@
+// Neighbourhood kernels: morphology, smoothing, edges, adaptive threshold and local statistics.
+// All use BORDER_REPLICATE (kBorder). OpenCV's filters used here compute each output pixel
+// independently of how rows are split across threads, so results do not depend on thread count.
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "kernels.hpp"
+
+namespace cgpip::detail {
+
+using cv::Mat;
+
+namespace {
+
+// Square structuring element of side 2 n(p1) + 1.
+Mat morph(const Mat& a, int op, int p1) {
+  const int side = 2 * iterations_or_half(p1) + 1;
+  const Mat se = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(side, side));
+  Mat out;
+  cv::morphologyEx(a, out, op, se, cv::Point(-1, -1), 1, kBorder);
+  return out;
+}
+
+// Sobel / Laplacian aperture: 2 min(|p1|, 3) + 1, one of 1, 3, 5, 7.
+int aperture(int p1) { return 2 * std::min(std::abs(int_param(p1)), 3) + 1; }
+
+}  // namespace
+
+Mat local_min(const Mat& a, int w, int h) {
+  Mat out;
+  cv::erode(a, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(w, h)), cv::Point(-1, -1), 1, kBorder);
+  return out;
+}
+
+Mat local_max(const Mat& a, int w, int h) {
+  Mat out;
+  cv::dilate(a, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(w, h)), cv::Point(-1, -1), 1,
+             kBorder);
+  return out;
+}
+
+Mat local_mean(const Mat& a, int w, int h) {
+  Mat out;
+  cv::boxFilter(a, out, CV_32F, cv::Size(w, h), cv::Point(-1, -1), true, kBorder);
+  return out;
+}
+
+// ---- morphology (min / max select input values: no clamp needed, except for differences) ----
+
+Mat k_dilate(const Mat& a, const Mat&, const Params& p) { return morph(a, cv::MORPH_DILATE, p.p1); }
+Mat k_erode(const Mat& a, const Mat&, const Params& p) { return morph(a, cv::MORPH_ERODE, p.p1); }
+Mat k_open(const Mat& a, const Mat&, const Params& p) { return morph(a, cv::MORPH_OPEN, p.p1); }
+Mat k_close(const Mat& a, const Mat&, const Params& p) { return morph(a, cv::MORPH_CLOSE, p.p1); }
+Mat k_morph_gradient(const Mat& a, const Mat&, const Params& p) {
+  Mat out = morph(a, cv::MORPH_GRADIENT, p.p1);
+  sanitize(out);
+  return out;
+}
+Mat k_tophat(const Mat& a, const Mat&, const Params& p) {
+  Mat out = morph(a, cv::MORPH_TOPHAT, p.p1);
+  sanitize(out);
+  return out;
+}
+Mat k_blackhat(const Mat& a, const Mat&, const Params& p) {
+  Mat out = morph(a, cv::MORPH_BLACKHAT, p.p1);
+  sanitize(out);
+  return out;
+}
+
+// ---- smoothing ----
+
+Mat k_gauss(const Mat& a, const Mat&, const Params& p) {
+  const int k = odd_kernel_size(p.p1);
+  if (k == 1) return a.clone();
+  Mat out;
+  cv::GaussianBlur(a, out, cv::Size(k, k), 0, 0, kBorder);
+  sanitize(out);
+  return out;
+}
+
+Mat k_gauss2(const Mat& a, const Mat&, const Params& p) {
+  const int kx = odd_kernel_size(p.p1), ky = odd_kernel_size(p.p2);
+  if (kx == 1 && ky == 1) return a.clone();
+  Mat out;
+  cv::GaussianBlur(a, out, cv::Size(kx, ky), 0, 0, kBorder);
+  sanitize(out);
+  return out;
+}
+
+Mat k_blur(const Mat& a, const Mat&, const Params& p) {
+  const int k = odd_kernel_size(p.p1);
+  if (k == 1) return a.clone();
+  Mat out = local_mean(a, k, k);
+  sanitize(out);
+  return out;
+}
+
+// OpenCV's float median supports apertures 3 and 5 only.
+Mat k_median(const Mat& a, const Mat&, const Params& p) {
+  const int k = std::abs(int_param(p.p1)) <= 1 ? 3 : 5;
+  Mat out;
+  cv::medianBlur(a, out, k);
+  return out;
+}
+
+// Any aperture, on a saturated 8-bit copy (the only depth OpenCV supports above 5).
+Mat k_local_median(const Mat& a, const Mat&, const Params& p) {
+  const int k = 2 * iterations_or_half(p.p1) + 1;
+  Mat m;
+  cv::medianBlur(to_u8(a), m, k);
+  Mat out;
+  m.convertTo(out, CV_32F);
+  return out;
+}
+
+Mat k_bilateral(const Mat& a, const Mat&, const Params& p) {
+  const int d = std::min(odd_kernel_size(p.p1), 11);
+  if (d == 1) return a.clone();
+  const double sigma_color = 10.0 * (std::abs(int_param(p.p2)) + 1);
+  const double sigma_space = 0.5 * d;
+  // OpenCV bins the value range of the image; keep that range finite in float.
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(a, &lo, &hi);
+  Mat src = a;
+  if (lo < -kLimit || hi > kLimit) src = map1(a, [](float x) { return x; });
+  Mat out;
+  cv::bilateralFilter(src, out, d, sigma_color, sigma_space, kBorder);
+  sanitize(out);
+  return out;
+}
+
+Mat k_unsharpen(const Mat& a, const Mat&, const Params& p) {
+  const int k = odd_kernel_size(p.p1);
+  if (k == 1) return a.clone();
+  Mat g;
+  cv::GaussianBlur(a, g, cv::Size(k, k), 0, 0, kBorder);
+  combine_into(g, a, [](float blurred, float x) { return x + 1.5f * (x - blurred); });
+  return g;
+}
+
+// ---- edges ----
+
+Mat k_laplace(const Mat& a, const Mat&, const Params& p) {
+  Mat out;
+  cv::Laplacian(a, out, CV_32F, aperture(p.p1), 1.0, 0.0, kBorder);
+  sanitize(out);
+  return out;
+}
+
+Mat k_sobel(const Mat& a, const Mat&, const Params& p) {
+  const int k = aperture(p.p1);
+  Mat dx, dy;
+  cv::Sobel(a, dx, CV_32F, 1, 0, k, 1.0, 0.0, kBorder);
+  cv::Sobel(a, dy, CV_32F, 0, 1, k, 1.0, 0.0, kBorder);
+  magnitude_into(dx, dy);
+  return dx;
+}
+
+Mat k_sobelx(const Mat& a, const Mat&, const Params& p) {
+  Mat out;
+  cv::Sobel(a, out, CV_32F, 1, 0, aperture(p.p1), 1.0, 0.0, kBorder);
+  sanitize(out);
+  return out;
+}
+
+Mat k_sobely(const Mat& a, const Mat&, const Params& p) {
+  Mat out;
+  cv::Sobel(a, out, CV_32F, 0, 1, aperture(p.p1), 1.0, 0.0, kBorder);
+  sanitize(out);
+  return out;
+}
+
+Mat k_canny(const Mat& a, const Mat&, const Params& p) {
+  const double lo = std::min(std::abs(static_cast<double>(real_param(p.p0))), 1000.0);
+  const double hi = lo + 16.0 * std::abs(int_param(p.p1));
+  Mat edges;
+  cv::Canny(to_u8(a), edges, lo, hi, 3, false);
+  Mat out;
+  edges.convertTo(out, CV_32F);
+  return out;
+}
+
+// ---- adaptive threshold and local statistics ----
+
+// Float version of ADAPTIVE_THRESH_MEAN_C (no 8-bit rounding): x > mean - C.
+Mat k_adaptive_threshold(const Mat& a, const Mat&, const Params& p) {
+  const int k = 2 * iterations_or_half(p.p1) + 1;
+  const float c = real_param(p.p0);
+  Mat m = local_mean(a, k, k);
+  combine_into(m, a, [c](float mean, float x) { return x > mean - c ? 255.0f : 0.0f; });
+  return m;
+}
+
+Mat k_local_min(const Mat& a, const Mat&, const Params& p) {
+  return local_min(a, odd_kernel_size(p.p1), odd_kernel_size(p.p2));
+}
+
+Mat k_local_max(const Mat& a, const Mat&, const Params& p) {
+  return local_max(a, odd_kernel_size(p.p1), odd_kernel_size(p.p2));
+}
+
+Mat k_local_avg(const Mat& a, const Mat&, const Params& p) {
+  Mat out = local_mean(a, odd_kernel_size(p.p1), odd_kernel_size(p.p2));
+  sanitize(out);
+  return out;
+}
+
+Mat k_local_std(const Mat& a, const Mat&, const Params& p) {
+  const cv::Size k(odd_kernel_size(p.p1), odd_kernel_size(p.p2));
+  // Not cv::sqrBoxFilter: OpenCV 4.6 rejects BORDER_ISOLATED there.
+  Mat m, m2, sq;
+  cv::multiply(a, a, sq);
+  cv::boxFilter(a, m, CV_32F, k, cv::Point(-1, -1), true, kBorder);
+  cv::boxFilter(sq, m2, CV_32F, k, cv::Point(-1, -1), true, kBorder);
+  // Variance into m, NaN (from inf - inf) as 0 and at most kLimit^2, so the sqrt is <= kLimit.
+  for (int y = 0; y < m.rows; ++y) {
+    float* e = m.ptr<float>(y);
+    const float* e2 = m2.ptr<float>(y);
+    for (int x = 0; x < m.cols; ++x) {
+      float v = e2[x] - e[x] * e[x];
+      v = v > 0.0f ? v : 0.0f;
+      e[x] = v < kLimit * kLimit ? v : kLimit * kLimit;
+    }
+  }
+  cv::sqrt(m, m);
+  return m;
+}
+
+Mat k_local_normalise(const Mat& a, const Mat&, const Params& p) {
+  const int w = odd_kernel_size(p.p1), h = odd_kernel_size(p.p2);
+  Mat lo = local_min(a, w, h);
+  Mat hi = local_max(a, w, h);
+  // 255 (x - min) / (max - min), into lo (ours). A flat window has x == min, so dividing by 1
+  // there gives 0. Two plain loops so GCC vectorises them (see k_div).
+  for (int y = 0; y < a.rows; ++y) {
+    const float* s = a.ptr<float>(y);
+    float* range = hi.ptr<float>(y);
+    float* d = lo.ptr<float>(y);
+    for (int x = 0; x < a.cols; ++x) {
+      const float r = range[x] - d[x];
+      range[x] = r > 0.0f ? r : 1.0f;
+    }
+    for (int x = 0; x < a.cols; ++x) d[x] = clampf(255.0f * ((s[x] - d[x]) / range[x]));
+  }
+  return lo;
+}
+
+}  // namespace cgpip::detail

@@ -1,0 +1,172 @@
+// Internal: the kernels behind the function table and the helpers they share. Not public API.
+//
+// Output policy (documented once here, relied on by the table's docs): every kernel that can
+// produce a non-finite or huge value passes its result through a clamp that maps NaN to 0 and
+// clamps to [-kLimit, kLimit]. Kernels whose output is a selection or ordering of input values
+// (MIN, SHIFT, morphology, ...) or a fixed set ({0, 255}) need no clamp. All filters use
+// BORDER_REPLICATE, which is defined for every image size down to 1x1.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+
+#include "cgpip/functions.hpp"
+
+namespace cgpip::detail {
+
+inline constexpr float kLimit = 1e9f;
+// ISOLATED: a view into a larger image is filtered as if it were the whole image.
+inline constexpr int kBorder = cv::BORDER_REPLICATE | cv::BORDER_ISOLATED;
+
+// NaN -> 0, then clamp to [-kLimit, kLimit]. Written as plain selects so loops vectorise.
+inline float clampf(float v) {
+  v = (v == v) ? v : 0.0f;
+  v = v < -kLimit ? -kLimit : v;
+  return v > kLimit ? kLimit : v;
+}
+
+// Real parameter as the kernels see it: NaN -> 0, clamped to [-kLimit, kLimit].
+inline float real_param(float p0) { return clampf(p0); }
+
+// Integer parameter clamped into its gene range (also keeps |p| from overflowing at INT_MIN).
+inline int int_param(int p) { return std::clamp(p, kP12Min, kP12Max); }
+
+// Shrink factor of RESCALE and RESIZE_THEN_GABOR: 1 - 0.75 * min(|p0|, 255) / 255, in [0.25, 1].
+double shrink_factor(float p0);
+
+// In-place clamp of an image this kernel owns (see the output policy above).
+void sanitize(cv::Mat& m);
+
+// out[i] = clampf(f(a[i])), into a new continuous image.
+template <class F>
+cv::Mat map1(const cv::Mat& a, F f) {
+  cv::Mat out(a.size(), CV_32FC1);
+  const bool flat = a.isContinuous();
+  const int rows = flat ? 1 : a.rows;
+  const int cols = flat ? a.rows * a.cols : a.cols;
+  for (int y = 0; y < rows; ++y) {
+    const float* s = a.ptr<float>(y);
+    float* d = out.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) d[x] = clampf(f(s[x]));
+  }
+  return out;
+}
+
+// out[i] = clampf(f(a[i], b[i])), into a new continuous image.
+template <class F>
+cv::Mat map2(const cv::Mat& a, const cv::Mat& b, F f) {
+  cv::Mat out(a.size(), CV_32FC1);
+  const bool flat = a.isContinuous() && b.isContinuous();
+  const int rows = flat ? 1 : a.rows;
+  const int cols = flat ? a.rows * a.cols : a.cols;
+  for (int y = 0; y < rows; ++y) {
+    const float* s = a.ptr<float>(y);
+    const float* t = b.ptr<float>(y);
+    float* d = out.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) d[x] = clampf(f(s[x], t[x]));
+  }
+  return out;
+}
+
+// d[i] = clampf(f(d[i], s[i])) in place, for temporaries this kernel owns (saves an allocation).
+template <class F>
+void combine_into(cv::Mat& dst, const cv::Mat& src, F f) {
+  for (int y = 0; y < dst.rows; ++y) {
+    float* d = dst.ptr<float>(y);
+    const float* s = src.ptr<float>(y);
+    for (int x = 0; x < dst.cols; ++x) d[x] = clampf(f(d[x], s[x]));
+  }
+}
+
+// sqrt(x^2 + y^2) of two temporaries, written into x; finite and clamped.
+void magnitude_into(cv::Mat& x, const cv::Mat& y);
+
+// A saturated 8-bit copy (NaN -> 0), for the OpenCV paths that only take 8-bit images.
+cv::Mat to_u8(const cv::Mat& a);
+
+// Rectangular min / max / mean over a w x h window with the shared border.
+cv::Mat local_min(const cv::Mat& a, int w, int h);
+cv::Mat local_max(const cv::Mat& a, int w, int h);
+cv::Mat local_mean(const cv::Mat& a, int w, int h);
+
+// Magnitude of the cached 9x9 complex Gabor filter for these (raw) genes.
+cv::Mat gabor_magnitude(const cv::Mat& a, int freq, int orient);
+
+#define CGPIP_KERNEL(name) cv::Mat name(const cv::Mat& a, const cv::Mat& b, const Params& p)
+
+// functions_arith.cpp
+CGPIP_KERNEL(k_const);
+CGPIP_KERNEL(k_nop);
+CGPIP_KERNEL(k_add);
+CGPIP_KERNEL(k_sub);
+CGPIP_KERNEL(k_mul);
+CGPIP_KERNEL(k_div);
+CGPIP_KERNEL(k_avg);
+CGPIP_KERNEL(k_absdiff);
+CGPIP_KERNEL(k_min);
+CGPIP_KERNEL(k_max);
+CGPIP_KERNEL(k_addc);
+CGPIP_KERNEL(k_subc);
+CGPIP_KERNEL(k_mulc);
+CGPIP_KERNEL(k_minc);
+CGPIP_KERNEL(k_maxc);
+CGPIP_KERNEL(k_log);
+CGPIP_KERNEL(k_exp);
+CGPIP_KERNEL(k_sqrt);
+CGPIP_KERNEL(k_pow);
+CGPIP_KERNEL(k_abs);
+CGPIP_KERNEL(k_invert);
+CGPIP_KERNEL(k_square);
+CGPIP_KERNEL(k_clamp);
+CGPIP_KERNEL(k_sigmoid);
+CGPIP_KERNEL(k_threshold);
+CGPIP_KERNEL(k_threshold_inv);
+CGPIP_KERNEL(k_in_range);
+CGPIP_KERNEL(k_min_value);
+CGPIP_KERNEL(k_max_value);
+CGPIP_KERNEL(k_avg_value);
+CGPIP_KERNEL(k_normalise);
+
+// functions_filter.cpp
+CGPIP_KERNEL(k_dilate);
+CGPIP_KERNEL(k_erode);
+CGPIP_KERNEL(k_open);
+CGPIP_KERNEL(k_close);
+CGPIP_KERNEL(k_morph_gradient);
+CGPIP_KERNEL(k_tophat);
+CGPIP_KERNEL(k_blackhat);
+CGPIP_KERNEL(k_gauss);
+CGPIP_KERNEL(k_gauss2);
+CGPIP_KERNEL(k_blur);
+CGPIP_KERNEL(k_median);
+CGPIP_KERNEL(k_local_median);
+CGPIP_KERNEL(k_bilateral);
+CGPIP_KERNEL(k_unsharpen);
+CGPIP_KERNEL(k_laplace);
+CGPIP_KERNEL(k_sobel);
+CGPIP_KERNEL(k_sobelx);
+CGPIP_KERNEL(k_sobely);
+CGPIP_KERNEL(k_canny);
+CGPIP_KERNEL(k_adaptive_threshold);
+CGPIP_KERNEL(k_local_min);
+CGPIP_KERNEL(k_local_max);
+CGPIP_KERNEL(k_local_avg);
+CGPIP_KERNEL(k_local_std);
+CGPIP_KERNEL(k_local_normalise);
+
+// functions_misc.cpp
+CGPIP_KERNEL(k_gabor);
+CGPIP_KERNEL(k_resize_then_gabor);
+CGPIP_KERNEL(k_equalise_hist);
+CGPIP_KERNEL(k_shift);
+CGPIP_KERNEL(k_shift_up);
+CGPIP_KERNEL(k_shift_down);
+CGPIP_KERNEL(k_shift_left);
+CGPIP_KERNEL(k_shift_right);
+CGPIP_KERNEL(k_rescale);
+CGPIP_KERNEL(k_distance_transform);
+
+#undef CGPIP_KERNEL
+
+}  // namespace cgpip::detail
