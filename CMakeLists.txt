@@ -27,6 +27,15 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)
 
+# TBB's scalable allocator replaces malloc in the tools and benchmarks: the evaluator allocates and
+# frees many frame-sized images a second, and glibc returns them to the OS and page-faults them in
+# again (measured: 770 -> 1477 evaluations/s). Not under the sanitizers, which bring their own.
+add_library(icv_fast_malloc INTERFACE)
+if(NOT ICV_SANITIZE)
+  target_link_options(icv_fast_malloc INTERFACE "LINKER:--no-as-needed")
+  target_link_libraries(icv_fast_malloc INTERFACE TBB::tbbmalloc_proxy)
+endif()
+
 configure_file(cgpip/include/cgpip/version.hpp.in ${CMAKE_BINARY_DIR}/generated/cgpip/version.hpp @ONLY)
 
 add_subdirectory(cgpip)

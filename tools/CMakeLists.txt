@@ -1,6 +1,6 @@
 add_library(icv_tool_common STATIC common/cli.cpp)
 target_include_directories(icv_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(icv_tool_common PUBLIC cgpip CLI11::CLI11)
+target_link_libraries(icv_tool_common PUBLIC cgpip CLI11::CLI11 icv_fast_malloc)
 
 function(icv_add_tool name source)
   add_executable(${name} ${source})

@@ -21,9 +21,11 @@ void sanitize(Mat& m) {
   }
 }
 
-double shrink_factor(float p0) {
-  const double v = std::min(std::abs(static_cast<double>(real_param(p0))), 255.0);
-  return 1.0 - 0.75 * v / 255.0;
+// The integer shrink factor 2, 3 or 4 from |p0| (thirds of [0, 255]). Integer factors take
+// OpenCV's fast area-averaging path: 40 us a 320x240 frame instead of 300 us for a fraction.
+int shrink_factor(float p0) {
+  const float m = std::min(std::abs(real_param(p0)), 255.0f);
+  return m < 85.0f ? 2 : (m < 170.0f ? 3 : 4);
 }
 
 // convertTo saturates (huge values to 0 / 255) and is vectorised; inputs are finite by contract.

@@ -105,28 +105,34 @@ Mat k_median(const Mat& a, const Mat&, const Params& p) {
 }
 
 // Any aperture, on a saturated 8-bit copy (the only depth OpenCV supports above 5).
+// A large-window median is too slow at full resolution (2 ms a frame at 7x7 and above), so it is
+// taken at a scale where a 3x3 median covers about the same window.
 Mat k_local_median(const Mat& a, const Mat&, const Params& p) {
-  const int k = 2 * iterations_or_half(p.p1) + 1;
+  const int n = std::min(iterations_or_half(p.p1), 8);
+  const Mat u8 = to_u8(a);
   Mat m;
-  cv::medianBlur(to_u8(a), m, k);
+  if (n == 1) {
+    cv::medianBlur(u8, m, 3);
+  } else {
+    const cv::Size small(std::max(1, a.cols / n), std::max(1, a.rows / n));
+    Mat shrunk, filtered;
+    cv::resize(u8, shrunk, small, 0, 0, cv::INTER_AREA);
+    cv::medianBlur(shrunk, filtered, 3);
+    cv::resize(filtered, m, a.size(), 0, 0, cv::INTER_LINEAR);
+  }
   Mat out;
   m.convertTo(out, CV_32F);
   return out;
 }
 
+// On 8 bits and at most 5 wide: float bilateral costs 1.4 ms at d = 5 and 6.4 ms at d = 11.
 Mat k_bilateral(const Mat& a, const Mat&, const Params& p) {
-  const int d = std::min(odd_kernel_size(p.p1), 11);
-  if (d == 1) return a.clone();
+  const int d = std::abs(int_param(p.p1)) <= 1 ? 3 : 5;
   const double sigma_color = 10.0 * (std::abs(int_param(p.p2)) + 1);
-  const double sigma_space = 0.5 * d;
-  // OpenCV bins the value range of the image; keep that range finite in float.
-  double lo = 0, hi = 0;
-  cv::minMaxLoc(a, &lo, &hi);
-  Mat src = a;
-  if (lo < -kLimit || hi > kLimit) src = map1(a, [](float x) { return x; });
+  Mat filtered;
+  cv::bilateralFilter(to_u8(a), filtered, d, sigma_color, 0.5 * d, kBorder);
   Mat out;
-  cv::bilateralFilter(src, out, d, sigma_color, sigma_space, kBorder);
-  sanitize(out);
+  filtered.convertTo(out, CV_32F);
   return out;
 }
 

@@ -63,10 +63,12 @@ const GaborPair& gabor_kernel(int freq, int orient) {
 }
 
 // The shrunk size for a factor in [0.25, 1], at least 1x1.
-cv::Size shrunk(cv::Size size, double s) {
-  const int w = std::max(1, static_cast<int>(std::lround(size.width * s)));
-  const int h = std::max(1, static_cast<int>(std::lround(size.height * s)));
-  return {w, h};
+// Area-averaged shrink by an integer factor; an image smaller than the factor stays as it is.
+Mat shrink(const Mat& a, int factor) {
+  if (a.cols < factor || a.rows < factor) return a;
+  Mat s;
+  cv::resize(a, s, cv::Size(), 1.0 / factor, 1.0 / factor, cv::INTER_AREA);
+  return s;
 }
 
 // out(y, x) = a((y - dy) mod h, (x - dx) mod w): the content moves by (dx, dy) and wraps.
@@ -99,10 +101,9 @@ Mat k_gabor(const Mat& a, const Mat&, const Params& p) {
 }
 
 Mat k_resize_then_gabor(const Mat& a, const Mat&, const Params& p) {
-  const cv::Size small = shrunk(a.size(), shrink_factor(p.p0));
-  if (small == a.size()) return gabor_magnitude(a, p.gabor_freq, p.gabor_orient);
-  Mat s, out;
-  cv::resize(a, s, small, 0, 0, cv::INTER_AREA);
+  const Mat s = shrink(a, shrink_factor(p.p0));
+  if (s.size() == a.size()) return gabor_magnitude(a, p.gabor_freq, p.gabor_orient);
+  Mat out;
   cv::resize(gabor_magnitude(s, p.gabor_freq, p.gabor_orient), out, a.size(), 0, 0, cv::INTER_LINEAR);
   sanitize(out);
   return out;
@@ -132,10 +133,9 @@ Mat k_shift_right(const Mat& a, const Mat&, const Params& p) {
 }
 
 Mat k_rescale(const Mat& a, const Mat&, const Params& p) {
-  const cv::Size small = shrunk(a.size(), shrink_factor(p.p0));
-  if (small == a.size()) return a.clone();
-  Mat s, out;
-  cv::resize(a, s, small, 0, 0, cv::INTER_AREA);
+  const Mat s = shrink(a, shrink_factor(p.p0));
+  if (s.size() == a.size()) return a.clone();
+  Mat out;
   cv::resize(s, out, a.size(), 0, 0, cv::INTER_LINEAR);
   sanitize(out);
   return out;

@@ -88,9 +88,10 @@ constexpr std::array kTable = {
   FunctionSpec{"MEDIAN", 1, P1, NO, "SmoothMedian",
                "float median, aperture 3 if |p1| <= 1 else 5", k_median},
   FunctionSpec{"LOCAL_MEDIAN", 1, P1, NO, "localMedian",
-               "median of the saturated 8-bit copy, aperture 2 n(p1) + 1", k_local_median},
+               "median over about 2 n(p1) + 1 pixels, n <= 8: shrink by n (area), 3x3 median of the saturated 8-bit copy, scale back (bilinear)",
+               k_local_median},
   FunctionSpec{"BILATERAL", 1, P1 | P2, NO, "SmoothBilateral",
-               "bilateral, d = min(k(p1), 11), sigmaColor = 10 (|p2| + 1), sigmaSpace = d/2",
+               "bilateral of the saturated 8-bit copy, d = 3 if |p1| <= 1 else 5, sigmaColor = 10 (|p2| + 1), sigmaSpace = d/2",
                k_bilateral},
   FunctionSpec{"UNSHARPEN", 1, P1, NO, "unsharpen",
                "x + 1.5 (x - g), g = GAUSS with the same k(p1)", k_unsharpen},
@@ -111,7 +112,7 @@ constexpr std::array kTable = {
                "|complex 9x9 Gabor|, lambda = 2 + f/2, sigma = 1 + f/8, aspect 0.5, "
                "theta = o pi/8, envelope sums to 1; f, o clamped to their ranges", k_gabor},
   FunctionSpec{"RESIZE_THEN_GABOR", 1, P0 | GF | GO, NO, "resizeThenGabor",
-               "shrink by s = 1 - 0.75 min(|p0|, 255)/255 (area), GABOR, back up (bilinear)",
+               "shrink by an integer factor n (area): n = 2 if |p0| < 85, 3 if < 170, else 4; GABOR; back up (bilinear)",
                k_resize_then_gabor},
   // thresholds
   FunctionSpec{"THRESHOLD", 1, P0, NO, "threshold", "255 where x > p0, else 0", k_threshold},
@@ -142,8 +143,7 @@ constexpr std::array kTable = {
   FunctionSpec{"SHIFT_RIGHT", 1, P1, NO, "shiftRight", "move right by n(p1) columns, wrapping",
                k_shift_right},
   FunctionSpec{"RESCALE", 1, P0, NO, "rescale",
-               "shrink by s = 1 - 0.75 min(|p0|, 255)/255 (area, at least 1x1), back up "
-               "(bilinear)", k_rescale},
+               "shrink by an integer factor n (area; not below 1x1): n = 2 if |p0| < 85, 3 if < 170, else 4; back up (bilinear)", k_rescale},
   // statistics
   FunctionSpec{"MIN_VALUE", 1, NONE, NO, "minValue", "fill with the global minimum", k_min_value},
   FunctionSpec{"MAX_VALUE", 1, NONE, NO, "maxValue", "fill with the global maximum", k_max_value},

@@ -33,7 +33,7 @@ inline float real_param(float p0) { return clampf(p0); }
 inline int int_param(int p) { return std::clamp(p, kP12Min, kP12Max); }
 
 // Shrink factor of RESCALE and RESIZE_THEN_GABOR: 1 - 0.75 * min(|p0|, 255) / 255, in [0.25, 1].
-double shrink_factor(float p0);
+int shrink_factor(float p0);
 
 // In-place clamp of an image this kernel owns (see the output policy above).
 void sanitize(cv::Mat& m);

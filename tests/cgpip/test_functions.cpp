@@ -339,7 +339,10 @@ TEST(Functions, Geometry) {
   EXPECT_EQ(at(run("SHIFT_DOWN", m, p12(1)), 0, 0), 3.0f);
   EXPECT_EQ(at(run("SHIFT_LEFT", m, p12(1)), 0, 0), 1.0f);
   EXPECT_EQ(at(run("SHIFT_RIGHT", m, p12(1)), 0, 0), 2.0f);
-  EXPECT_TRUE(identical(run("RESCALE", m, p0(0)), m));  // factor 1
+  const cv::Mat one = filled(1, 1, 7);
+  EXPECT_TRUE(identical(run("RESCALE", one, p0(0)), one));  // smaller than the factor: unchanged
+  const cv::Mat ramp = (cv::Mat_<float>(2, 2) << 0, 2, 4, 6);
+  EXPECT_EQ(run("RESCALE", ramp, p0(10)).at<float>(0, 0), 3.0f);  // factor 2: the mean, spread back
   EXPECT_EQ(run("RESCALE", filled(8, 8, 9), p0(255)).at<float>(3, 3), 9.0f);
 }
 
@@ -399,8 +402,9 @@ TEST(Functions, Gabor) {
   cv::Mat diff;
   cv::absdiff(run("GABOR", img, q), run("GABOR", img, r), diff);
   EXPECT_LE(cv::norm(diff, cv::NORM_INF), 1e-2);
-  q.p0 = 0;  // RESIZE_THEN_GABOR at factor 1 is GABOR
-  EXPECT_TRUE(identical(run("RESIZE_THEN_GABOR", img, q), run("GABOR", img, q)));
+  q.p0 = 200;  // factor 4: an image smaller than that is filtered as it is
+  const cv::Mat tiny = random_image(rng, 3, 3, 0, 255);
+  EXPECT_TRUE(identical(run("RESIZE_THEN_GABOR", tiny, q), run("GABOR", tiny, q)));
 }
 
 // ---- (d) table integrity ----
