@@ -14,8 +14,9 @@ using cv::Mat;
 namespace {
 
 // Square structuring element of side 2 n(p1) + 1.
+// Side at most 17: the cost grows with the side and wider squares rarely pay on 320x240 frames.
 Mat morph(const Mat& a, int op, int p1) {
-  const int side = 2 * iterations_or_half(p1) + 1;
+  const int side = 2 * std::min(iterations_or_half(p1), 8) + 1;
   const Mat se = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(side, side));
   Mat out;
   cv::morphologyEx(a, out, op, se, cv::Point(-1, -1), 1, kBorder);
