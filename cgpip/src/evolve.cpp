@@ -123,30 +123,41 @@ void Evolution::run_island_generations(Island& island, int island_index, int gen
     const int lambda = offspring_allowed(island_index, g);
     if (lambda == 0) break;
     ++island.generations_run;
-    Individual best_child;
-    bool have_child = false;
-    for (int k = 0; k < lambda; ++k) {
-      Individual child;
+    // Mutations are drawn in order from the island's generator, then the offspring are evaluated
+    // in parallel (nested in the islands' loop, which balances the islands' uneven costs), then
+    // selected in order: the result does not depend on the thread count.
+    std::vector<Individual> children(static_cast<std::size_t>(lambda));
+    for (auto& child : children) {
       child.genome = island.parent.genome;
       mutate(child.genome, mutations_, island.rng);
       child.phenotype = decode(child.genome);
-      ++island.counts.evaluations;
+    }
+    std::vector<EvalCounters> child_counters(children.size());
+    tbb::parallel_for(std::size_t{0}, children.size(), [&](std::size_t k) {
+      Individual& child = children[k];
       if (child.phenotype.key == island.parent.phenotype.key) {
         // Same active graph: same output, so the parent's fitness and node outputs stand.
-        ++island.counts.skipped_identical;
         child.eval = island.parent.eval;
         child.cache = island.parent.cache;
+        return;
+      }
+      auto cache = std::make_shared<NodeCache>();
+      child.eval = evaluate(child.phenotype, set_, island.parent.cache.get(), cache.get(), child_counters[k]);
+      child.cache = std::move(cache);
+    });
+    std::size_t best = 0;
+    for (std::size_t k = 0; k < children.size(); ++k) {
+      ++island.counts.evaluations;
+      if (children[k].cache == island.parent.cache) {
+        ++island.counts.skipped_identical;
       } else {
-        auto cache = std::make_shared<NodeCache>();
-        child.eval = evaluate(child.phenotype, set_, island.parent.cache.get(), cache.get(), counters);
-        child.cache = std::move(cache);
         ++island.counts.evaluated;
       }
-      if (!have_child || better(child.eval, best_child.eval)) {
-        best_child = std::move(child);
-        have_child = true;
-      }
+      counters.computed_nodes += child_counters[k].computed_nodes;
+      counters.reused_nodes += child_counters[k].reused_nodes;
+      if (k > 0 && better(children[k].eval, children[best].eval)) best = k;
     }
+    Individual& best_child = children[best];
     // Ties go to the offspring: neutral drift.
     if (better_or_equal(best_child.eval, island.parent.eval)) island.parent = std::move(best_child);
   }

@@ -18,8 +18,8 @@ Counts count_thresholded(const cv::Mat& values, float threshold, const cv::Mat& 
   for (int y = 0; y < values.rows; ++y) {
     const float* v = values.ptr<float>(y);
     const unsigned char* m = mask8.ptr<unsigned char>(y);
-    // Branch-light counting: the inner loop is the hottest code of the evaluator.
-    std::int64_t pos_obj = 0, n_obj = 0, pos_bg = 0, n_bg = 0;
+    // Branch-free with 32-bit row counters, so the compiler vectorises the hottest loop.
+    int pos_obj = 0, n_obj = 0, pos_bg = 0, n_bg = 0;
     for (int x = 0; x < values.cols; ++x) {
       const int predicted = v[x] > threshold;
       const int is_obj = m[x] == 255;

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# `make bench`: every benchmark of docs/benchmarks.md, on the data in ../shared when it is there.
+set -euo pipefail
+build=${1:-build}
+bin="$build/bin"
+out=${BENCH_OUT:-out/bench}
+mkdir -p "$out"
+manifests=(datasets/vosvs-ycb-robot/*.json)
+shared_present=0
+[ -d ../shared/datasets/vosvs-ycb-robot ] && shared_present=1
+
+echo "== function costs (320x240, one thread)"
+"$bin/bench_functions" --benchmark_min_time=0.1 --benchmark_out="$out/functions.json" --benchmark_out_format=json
+
+if [ "$shared_present" = 0 ]; then
+  echo "bench: ../shared/datasets is absent; skipping the throughput, quality and baseline benchmarks" >&2
+  exit 0
+fi
+
+echo "== throughput: 20,000 evaluations, gl_gelatin_box at 320x240, seed 1"
+for threads in 1 2; do
+  /usr/bin/time -f "peak RSS %M kB" "$bin/cgpip-evolve" --dataset datasets/vosvs-ycb-robot/gl_gelatin_box.json \
+    --max-evals 20000 --seed 1 --threads "$threads" --quiet --out "$out/throughput-$threads.json" \
+    --stats "$out/throughput-$threads.stats.json"
+  python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print(f\"threads $threads: {s['evaluations_per_second']:.0f} evaluations/s, {s['skipped_identical']} skipped identical, {s['reused_nodes']} reused node outputs\")" "$out/throughput-$threads.stats.json"
+done
+
+echo "== peak memory: two 640x480 training pairs (--max-side 0)"
+/usr/bin/time -f "peak RSS %M kB" "$bin/cgpip-evolve" --dataset datasets/vosvs-ycb-robot/gl_gelatin_box.json \
+  --max-side 0 --max-evals 3000 --threads 2 --quiet --out "$out/memory.json"
+
+echo "== quality: 60 s on two threads per object, pooled test MCC"
+"$bin/cgpip-quality" $(printf -- '--dataset %s ' "${manifests[@]}") --seconds "${BENCH_SECONDS:-60}" --threads 2 --json | tee "$out/quality.jsonl"
+
+echo "== baselines on the same split"
+"$bin/cgpip-baselines" --shared ../shared --max-side 320 | tee "$out/baselines.txt"
