@@ -513,9 +513,10 @@ TEST(FunctionTable, Integrity) {
 TEST(FunctionTable, ParameterHelpers) {
   EXPECT_EQ(cgpip::odd_kernel_size(0), 1);
   EXPECT_EQ(cgpip::odd_kernel_size(-3), 7);
-  EXPECT_EQ(cgpip::odd_kernel_size(16), 33);
-  EXPECT_EQ(cgpip::odd_kernel_size(INT_MIN), 33);
-  EXPECT_EQ(cgpip::odd_kernel_size(INT_MAX), 33);
+  EXPECT_EQ(cgpip::odd_kernel_size(8), 17);
+  EXPECT_EQ(cgpip::odd_kernel_size(16), 17);
+  EXPECT_EQ(cgpip::odd_kernel_size(INT_MIN), 17);
+  EXPECT_EQ(cgpip::odd_kernel_size(INT_MAX), 17);
   EXPECT_EQ(cgpip::iterations_or_half(0), 1);
   EXPECT_EQ(cgpip::iterations_or_half(-5), 5);
   EXPECT_EQ(cgpip::iterations_or_half(INT_MIN), 16);
@@ -557,7 +558,7 @@ std::string render_doc() {
   os << "# CGP-IP function table\n\n"
      << "<!-- Generated from cgpip/src/functions_table.cpp; test_functions checks it. Regenerate "
         "with ICV_UPDATE_DOCS=1 build/bin/test_cgpip --gtest_filter='FunctionDocs.*'. -->\n\n"
-     << "Notation: k(p) = 2|p|+1 clamped to [1, 33]; n(p) = max(1, |p|), at most 16. p0 is read "
+     << "Notation: k(p) = 2 min(|p|, 8) + 1, in [1, 17]; n(p) = max(1, |p|), at most 16. p0 is read "
         "clamped to [-1e9, 1e9] (NaN as 0), p1 and p2 clamped to [-16, 16]. Results that could "
         "leave the finite range are clamped to [-1e9, 1e9] with NaN as 0. Every neighbourhood "
         "operation uses BORDER_REPLICATE (a view into a larger image is filtered as a whole image). "
