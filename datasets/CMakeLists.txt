@@ -8,4 +8,4 @@ add_executable(icv-make-demo
   demo/render.cpp
   demo/sample.cpp)
 target_include_directories(icv-make-demo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(icv-make-demo PRIVATE cgpip CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(icv-make-demo PRIVATE icv_tool_common nlohmann_json::nlohmann_json)

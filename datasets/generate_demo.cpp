@@ -23,7 +23,7 @@
 #include <system_error>
 
 #include "cgpip/dataset.hpp"
-#include "cgpip/version.hpp"
+#include "common/cli.hpp"
 #include "demo/sample.hpp"
 
 namespace fs = std::filesystem;
@@ -40,7 +40,6 @@ std::string numbered(int i) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Renders the demo data set (a green tea box on a table) with exact masks"};
-  app.set_version_flag("--version", std::string(cgpip::kVersion));
   std::string out_dir;
   std::uint64_t seed = 1;
   int count = 8, width = 320, height = 240;
@@ -51,18 +50,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--width", width, "Image width")->check(CLI::Range(64, 4096))->capture_default_str();
   app.add_option("--height", height, "Image height")->check(CLI::Range(48, 4096))->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "icv-make-demo: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-
-  try {
+  return icv_tools::run_tool("icv-make-demo", app, argc, argv, [&]() -> int {
     const fs::path dir(out_dir);
     std::error_code ec;
     fs::create_directories(dir / "images", ec);
@@ -89,9 +77,6 @@ int main(int argc, char** argv) {
     }
     cgpip::write_file_atomically(dir / "manifest.json", manifest.dump(2) + "\n");
     std::cout << "wrote " << count << " images to " << (dir / "manifest.json").string() << "\n";
-  } catch (const cgpip::InputError& e) {
-    std::cerr << "icv-make-demo: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+    return icv_tools::kExitOk;
+  });
 }

@@ -1,7 +1,7 @@
 # cgpip-baselines: pixel-classifier baselines (Otsu, channel box, random forest) for the quality
 # benchmark. Run: build/bin/cgpip-baselines --shared ../shared [--object NAME] [--json]
 add_executable(cgpip-baselines baselines_main.cpp)
-target_link_libraries(cgpip-baselines PRIVATE cgpip icv_fast_malloc CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(cgpip-baselines PRIVATE icv_tool_common nlohmann_json::nlohmann_json)
 
 # cgpip-quality: evolve per dataset manifest, report training and pooled test MCC.
 add_executable(cgpip-quality quality_main.cpp)

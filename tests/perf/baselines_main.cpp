@@ -14,7 +14,7 @@
 
 #include "cgpip/baselines.hpp"
 #include "cgpip/dataset.hpp"
-#include "cgpip/version.hpp"
+#include "common/cli.hpp"
 
 namespace fs = std::filesystem;
 
@@ -95,7 +95,6 @@ nlohmann::json counts_json(const cgpip::Counts& c) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Pixel-classifier baselines (Otsu, channel box, random forest) on vosvs-ycb-robot"};
-  app.set_version_flag("--version", std::string(cgpip::kVersion));
   std::string shared, only_object;
   int max_side = 320;
   bool as_json = false;
@@ -105,18 +104,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-side", max_side, "Working scale: longer image side in pixels")
       ->check(CLI::Range(16, 4096));
   app.add_flag("--json", as_json, "Print JSON instead of a table");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "cgpip-baselines: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-
-  try {
+  return icv_tools::run_tool("cgpip-baselines", app, argc, argv, [&]() -> int {
     const fs::path root = fs::path(shared) / "datasets" / "vosvs-ycb-robot";
     auto splits = read_splits(root / "index.tsv");
     if (!only_object.empty()) {
@@ -168,9 +156,6 @@ int main(int argc, char** argv) {
     }
     report["mean_test_mcc"] = means;
     if (as_json) std::cout << report.dump(2) << "\n";
-  } catch (const cgpip::InputError& e) {
-    std::cerr << "cgpip-baselines: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+    return icv_tools::kExitOk;
+  });
 }
