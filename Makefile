@@ -30,7 +30,7 @@ test: deps build
 # Evolve a tea-box detector from two of the generated demo images, apply it to the others.
 demo: deps build
 	$(BUILD)/bin/icv-make-demo --out $(DEMO)/data --seed 1
-	$(BUILD)/bin/cgpip-evolve --dataset $(DEMO)/data/manifest.json --time-budget 20 --augment 2 \
+	$(BUILD)/bin/cgpip-evolve --dataset $(DEMO)/data/manifest.json --time-budget 20 \
 	  --seed 1 --out $(DEMO)/teabox.json --log $(DEMO)/run.jsonl --stats $(DEMO)/stats.json
 	$(BUILD)/bin/cgpip-score $(DEMO)/teabox.json --dataset $(DEMO)/data/manifest.json --overlay $(DEMO)/overlays
 
