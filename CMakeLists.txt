@@ -15,6 +15,10 @@ option(ICV_BUILD_TESTS "Build the tests" ON)
 option(ICV_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105651).
+  add_compile_options(-Wno-restrict)
+endif()
 if(ICV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -39,8 +43,11 @@ endif()
 configure_file(cgpip/include/cgpip/version.hpp.in ${CMAKE_BINARY_DIR}/generated/cgpip/version.hpp @ONLY)
 
 add_subdirectory(cgpip)
+add_subdirectory(runtime)
+add_subdirectory(codegen)
 add_subdirectory(datasets)
 add_subdirectory(tools)
+include(cmake/icvision-install.cmake)
 
 if(ICV_BUILD_TESTS)
   enable_testing()

@@ -44,7 +44,7 @@ sanitize: deps
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j$(JOBS) -L unit
 
 format:
-	find cgpip tools tests datasets -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
+	find cgpip codegen runtime tools tests datasets -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
 
 clean:
 	rm -rf $(BUILD) build-asan out

@@ -10,8 +10,6 @@ function(icv_add_test_dir dir name label)
   endif()
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main TBB::tbb)
-  # GCC 12 reports false -Wrestrict positives inside std::string concatenation.
-  target_compile_options(${name} PRIVATE -Wno-restrict)
   target_compile_definitions(${name} PRIVATE
     ICV_SHARED_DIR="${ICV_SHARED_DIR}"
     ICV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -22,6 +20,13 @@ endfunction()
 
 icv_add_test_dir(cgpip test_cgpip unit cgpip)
 icv_add_test_dir(tools test_tools e2e cgpip)
+icv_add_test_dir(runtime test_runtime unit icv_runtime cgpip)
+include(${CMAKE_CURRENT_SOURCE_DIR}/codegen/codegen_tests.cmake)
+icv_add_test_dir(install test_install e2e cgpip)
+if(TARGET test_install)
+  target_compile_definitions(test_install PRIVATE ICV_CMAKE="${CMAKE_COMMAND}" ICV_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(test_install cgpip-evolve cgpip-apply cgpip-score cgpip-prune cgpip-emit icv_codegen)
+endif()
 
 if(ICV_BUILD_BENCH)
   add_subdirectory(perf)

@@ -34,3 +34,9 @@ echo "== quality: 60 s on two threads per object, pooled test MCC"
 
 echo "== baselines on the same split"
 "$bin/cgpip-baselines" --shared ../shared --max-side 320 | tee "$out/baselines.txt"
+
+echo "== generated code: interpreted vs emitted vs emitted after pruning (640x480 frames, one thread)"
+# The evolved standard-task filter of the throughput run above (gl_gelatin_box, seed 1), unless
+# EMIT_GENOME names another genome.
+tests/perf/run_emitted_perf.sh "$build" "${EMIT_GENOME:-$out/throughput-1.json}" \
+  datasets/vosvs-ycb-robot/gl_gelatin_box.json "$out/emitted"

@@ -1,0 +1,32 @@
+# Installation: headers, the libraries (cgpip, icv_runtime, icv_codegen), the tools, a CMake package
+# (find_package(icvision) -> icvision::cgpip, icvision::runtime, icvision::codegen) and icvision.pc.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+target_include_directories(cgpip PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+install(TARGETS cgpip icv_runtime icv_codegen EXPORT icvisionTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS cgpip-evolve cgpip-apply cgpip-score cgpip-prune cgpip-emit
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/cgpip/include/cgpip DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_BINARY_DIR}/generated/cgpip/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cgpip)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/runtime/include/icv ${PROJECT_SOURCE_DIR}/codegen/include/icv
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+
+set(ICV_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/icvision)
+install(EXPORT icvisionTargets NAMESPACE icvision:: DESTINATION ${ICV_CMAKE_DIR})
+configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/icvisionConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/generated/icvisionConfig.cmake INSTALL_DESTINATION ${ICV_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/generated/icvisionConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/generated/icvisionConfig.cmake
+  ${CMAKE_BINARY_DIR}/generated/icvisionConfigVersion.cmake DESTINATION ${ICV_CMAKE_DIR})
+
+list(GET OpenCV_INCLUDE_DIRS 0 ICV_OPENCV_INCLUDE)
+configure_file(${CMAKE_CURRENT_LIST_DIR}/icvision.pc.in ${CMAKE_BINARY_DIR}/generated/icvision.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/generated/icvision.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
