@@ -116,7 +116,12 @@ std::string provenance_comment(const cgpip::LoadedGenome& genome, const nlohmann
     << (doc.contains("evaluations") ? comment_text(doc["evaluations"].dump()) : std::string("unknown"));
   if (doc.contains("created") && doc["created"].is_string())
     c << ", genome written " << comment_text(doc["created"].get<std::string>());
-  if (doc.contains("generator")) c << " by " << comment_text(doc["generator"].dump());
+  if (doc.contains("generator")) {
+    const auto& g = doc["generator"];
+    const bool named = g.is_object() && g.contains("tool") && g["tool"].is_string();
+    c << " by " << comment_text(named ? g["tool"].get<std::string>() + " " + g.value("version", std::string())
+                                      : g.dump());
+  }
   c << ".\n";
   if (doc.contains("pruned") && doc["pruned"].is_object()) {
     const auto& p = doc["pruned"];
