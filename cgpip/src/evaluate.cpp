@@ -88,37 +88,48 @@ TrainingSet make_training_set(const std::vector<LabelledImage>& images, const Au
 Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent,
                     NodeCache* out, EvalCounters& counters) {
   const std::size_t n_images = set.inputs.size();
-  // outputs[image][step]
-  std::vector<std::vector<cv::Mat>> outputs(n_images, std::vector<cv::Mat>(ph.steps.size()));
-  for (std::size_t j = 0; j < ph.steps.size(); ++j) {
-    const Step& s = ph.steps[j];
-    const std::vector<cv::Mat>* reused = nullptr;
+  const std::size_t n_steps = ph.steps.size();
+  // Per step: the parent's outputs to reuse, or an earlier step of this individual with the same
+  // subgraph (computed once), or neither (computed here).
+  std::vector<const std::vector<cv::Mat>*> from_parent(n_steps, nullptr);
+  std::vector<std::ptrdiff_t> same_as(n_steps, -1);
+  for (std::size_t j = 0; j < n_steps; ++j) {
+    const std::uint64_t key = ph.steps[j].key;
     if (parent) {
-      if (auto it = parent->find(s.key); it != parent->end()) reused = &it->second;
+      if (auto it = parent->find(key); it != parent->end()) from_parent[j] = &it->second;
     }
-    if (!reused && out) {
-      // A subgraph computed twice in one individual is computed once.
-      if (auto it = out->find(s.key); it != out->end()) reused = &it->second;
+    for (std::size_t k = 0; k < j && !from_parent[j] && same_as[j] < 0; ++k) {
+      if (ph.steps[k].key == key) same_as[j] = static_cast<std::ptrdiff_t>(k);
     }
-    if (reused) {
-      for (std::size_t i = 0; i < n_images; ++i) outputs[i][j] = (*reused)[i];
+    if (from_parent[j] || same_as[j] >= 0) {
       ++counters.reused_nodes;
     } else {
-      for (std::size_t i = 0; i < n_images; ++i) outputs[i][j] = run_step(s, set.inputs[i], outputs[i]);
       ++counters.computed_nodes;
     }
-    if (out) {
-      auto& slot = (*out)[s.key];
-      if (slot.empty()) {
-        slot.resize(n_images);
-        for (std::size_t i = 0; i < n_images; ++i) slot[i] = outputs[i][j];
-      }
-    }
   }
+  // Image by image, so that a step's input is usually still in cache when the step runs.
+  std::vector<std::vector<cv::Mat>> outputs(n_images, std::vector<cv::Mat>(n_steps));
   Evaluation e;
   for (std::size_t i = 0; i < n_images; ++i) {
-    const cv::Mat& result = slot_image(ph.output_slot, set.inputs[i], outputs[i]);
-    e.counts += count_thresholded(result, ph.threshold, set.masks[i]);
+    std::vector<cv::Mat>& mine = outputs[i];
+    for (std::size_t j = 0; j < n_steps; ++j) {
+      if (from_parent[j]) {
+        mine[j] = (*from_parent[j])[i];
+      } else if (same_as[j] >= 0) {
+        mine[j] = mine[static_cast<std::size_t>(same_as[j])];
+      } else {
+        mine[j] = run_step(ph.steps[j], set.inputs[i], mine);
+      }
+    }
+    e.counts += count_thresholded(slot_image(ph.output_slot, set.inputs[i], mine), ph.threshold, set.masks[i]);
+  }
+  if (out) {
+    for (std::size_t j = 0; j < n_steps; ++j) {
+      auto& slot = (*out)[ph.steps[j].key];
+      if (!slot.empty()) continue;
+      slot.resize(n_images);
+      for (std::size_t i = 0; i < n_images; ++i) slot[i] = outputs[i][j];
+    }
   }
   e.mcc = mcc(e.counts);
   e.fitness = fitness_from_mcc(e.mcc);
