@@ -14,15 +14,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-nlohmann::json read_document(const std::string& file) {
-  std::ifstream in(file);
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw cgpip::InputError("'" + file + "': not a JSON document");
-  }
-}
-
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -67,7 +58,7 @@ int main(int argc, char** argv) {
     }
     if (standalone && lang != "cpp") throw cgpip::InputError("--standalone needs --lang cpp");
     const cgpip::LoadedGenome genome = cgpip::load_genome(genome_file);
-    const nlohmann::json document = read_document(genome_file);
+    const nlohmann::json document = cgpip::read_json_file(genome_file);
     // Everything is generated before anything is written.
     std::vector<std::pair<fs::path, std::string>> files;
     const fs::path dir(out_dir);

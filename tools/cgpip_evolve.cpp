@@ -49,25 +49,6 @@ int list_functions(bool json) {
   return 0;
 }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  std::ostringstream s;
-  s << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
-  return s.str();
-}
-
-nlohmann::json read_json_file(const std::string& file, const std::string& flag) {
-  std::ifstream in(file);
-  if (!in) throw cgpip::InputError(flag + " '" + file + "': cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw cgpip::InputError(flag + " '" + file + "': not valid JSON (" + std::string(e.what()) + ")");
-  }
-}
-
 class ProgressLine {
  public:
   explicit ProgressLine(bool enabled) : enabled_(enabled) {}
@@ -150,7 +131,7 @@ int main(int argc, char** argv) {
     const auto images = training.load();
     const cgpip::TrainingSet set = cgpip::make_training_set(images, augment, config.seed);
     cgpip::Evolution evolution(set, config);
-    if (!resume_file.empty()) evolution.restore(read_json_file(resume_file, "--resume"), "--resume '" + resume_file + "'");
+    if (!resume_file.empty()) evolution.restore(cgpip::read_json_file(resume_file, "--resume"), "--resume '" + resume_file + "'");
 
     std::ofstream log;
     if (!log_file.empty()) {
@@ -186,7 +167,7 @@ int main(int argc, char** argv) {
           {"gamma", augment.gamma}, {"colour", augment.colour}, {"noise", augment.noise},
           {"scale_jitter", augment.scale_jitter}}},
         {"generator", {{"tool", "cgpip-evolve"}, {"version", cgpip::kVersion}}},
-        {"created", utc_now()}};
+        {"created", cgpip::utc_timestamp()}};
     cgpip::GenomeInfo info;
     info.max_side = training.max_side;
     info.fitness = best.fitness;

@@ -13,24 +13,6 @@
 
 namespace {
 
-nlohmann::json read_document(const std::string& file) {
-  std::ifstream in(file);
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw cgpip::InputError("'" + file + "': not a JSON document");
-  }
-}
-
-std::string utc_now() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 std::string ms_text(double ms) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f", ms);
@@ -57,7 +39,7 @@ int main(int argc, char** argv) {
 
   return icv_tools::run_tool("cgpip-prune", app, argc, argv, [&]() -> int {
     cgpip::LoadedGenome genome = cgpip::load_genome(genome_file);
-    nlohmann::json document = read_document(genome_file);
+    nlohmann::json document = cgpip::read_json_file(genome_file);
     // The masks are compared at the scale the filter runs at.
     if (app.count("--max-side") == 0) {
       flags.max_side = genome.max_side;
@@ -93,7 +75,7 @@ int main(int argc, char** argv) {
     nlohmann::json summary = {{"source", genome_file},
                               {"tool", "cgpip-prune"},
                               {"version", cgpip::kVersion},
-                              {"created", utc_now()},
+                              {"created", cgpip::utc_timestamp()},
                               {"mode", tolerance < 0 ? "identical masks" : "tolerance"},
                               {"tolerance", tolerance < 0 ? 0.0 : tolerance},
                               {"training", flags.describe(images)},

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -31,15 +32,28 @@ PairPath pair_from_json(const nlohmann::json& entry, const fs::path& base, const
 
 }  // namespace
 
-Manifest load_manifest(const fs::path& file) {
+nlohmann::json read_json_file(const fs::path& file, const std::string& what) {
+  const std::string where = (what.empty() ? "" : what + " ") + quoted(file);
   std::ifstream in(file);
-  if (!in) throw InputError(quoted(file) + ": cannot open the dataset manifest");
-  nlohmann::json j;
+  if (!in) throw InputError(where + ": cannot open");
   try {
-    in >> j;
+    return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(quoted(file) + ": not valid JSON (" + std::string(e.what()) + ")");
+    throw InputError(where + ": not valid JSON (" + std::string(e.what()) + ")");
   }
+}
+
+std::string utc_timestamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+Manifest load_manifest(const fs::path& file) {
+  const nlohmann::json j = read_json_file(file);
   if (!j.is_object()) throw InputError(quoted(file) + ": a manifest must be a JSON object");
   if (j.value("format", std::string()) != "cgpip-dataset") {
     throw InputError(quoted(file) + ": 'format' must be \"cgpip-dataset\"");

@@ -292,15 +292,7 @@ LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin
 }
 
 LoadedGenome load_genome(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError("'" + file + "': cannot open the genome file");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("'" + file + "': not valid JSON (" + std::string(e.what()) + ")");
-  }
-  return genome_from_json(j, "'" + file + "'");
+  return genome_from_json(read_json_file(file), "'" + file + "'");
 }
 
 }  // namespace cgpip

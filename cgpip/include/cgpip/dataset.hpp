@@ -1,6 +1,7 @@
 // Labelled images: loading, validation, the JSON manifest and the working scale.
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 
 #include <filesystem>
@@ -60,6 +61,13 @@ std::vector<LabelledImage> load_pairs(const std::vector<PairPath>& pairs, int ma
 // Throws InputError unless the set has at least one object pixel and one background pixel
 // (a single image without the object is a valid negative example).
 void require_both_classes(const std::vector<LabelledImage>& set, const std::string& what);
+
+// Reads a whole JSON document. Throws InputError "[WHAT ]'FILE': cannot open" or "... not valid
+// JSON (...)"; `what` (a flag name, say) prefixes the message when given.
+nlohmann::json read_json_file(const std::filesystem::path& file, const std::string& what = "");
+
+// The current time in ISO 8601 UTC (2026-12-13T21:49:10Z), for provenance fields.
+std::string utc_timestamp();
 
 // Writes bytes to `file` atomically: a temporary file beside it, then rename. Throws InputError
 // naming the file when it cannot be written.
