@@ -41,16 +41,4 @@ inline int compile_emitted(const std::vector<std::string>& sources, const std::s
   return WIFEXITED(linked) ? WEXITSTATUS(linked) : 128;
 }
 
-// Runs a program (absolute path) with shell-quoted arguments.
-inline ToolResult run_program(const std::string& program, const std::string& args, const TempDir& scratch) {
-  const std::string out = scratch / ".prog.stdout", err = scratch / ".prog.stderr";
-  const std::string cmd = "'" + program + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int raw = std::system(cmd.c_str());
-  ToolResult r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
 }  // namespace icv_test

@@ -13,6 +13,7 @@
 #include "compile_support.hpp"
 #include "icv/codegen.hpp"
 #include "icv/prune.hpp"
+#include "random_genes.hpp"
 
 namespace {
 
@@ -41,15 +42,7 @@ void write_file(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
-cgpip::Params random_params(cgpip::Rng& rng) {
-  cgpip::Params p;
-  p.p0 = static_cast<float>(rng.uniform(cgpip::kP0Min, cgpip::kP0Max));
-  p.p1 = rng.uniform_int(cgpip::kP12Min, cgpip::kP12Max);
-  p.p2 = rng.uniform_int(cgpip::kP12Min, cgpip::kP12Max);
-  p.gabor_freq = rng.uniform_int(cgpip::kGaborFreqMin, cgpip::kGaborFreqMax);
-  p.gabor_orient = rng.uniform_int(cgpip::kGaborOrientMin, cgpip::kGaborOrientMax);
-  return p;
-}
+using icv_test::random_params;
 
 // Training images: a synthetic pair always, the mug's training frames when ../shared is there.
 std::vector<cgpip::LabelledImage> training_images(const TempDir& dir, int max_side) {

@@ -11,6 +11,7 @@
 #include "cgpip/rng.hpp"
 #include "icv/icimage.hpp"
 #include "icv/method_registry.hpp"
+#include "random_genes.hpp"
 
 namespace {
 
@@ -22,15 +23,7 @@ bool bitwise_equal(const cv::Mat& a, const cv::Mat& b) {
   return true;
 }
 
-cgpip::Params random_params(cgpip::Rng& rng) {
-  cgpip::Params p;
-  p.p0 = static_cast<float>(rng.uniform(cgpip::kP0Min, cgpip::kP0Max));
-  p.p1 = rng.uniform_int(cgpip::kP12Min, cgpip::kP12Max);
-  p.p2 = rng.uniform_int(cgpip::kP12Min, cgpip::kP12Max);
-  p.gabor_freq = rng.uniform_int(cgpip::kGaborFreqMin, cgpip::kGaborFreqMax);
-  p.gabor_orient = rng.uniform_int(cgpip::kGaborOrientMin, cgpip::kGaborOrientMax);
-  return p;
-}
+using icv_test::random_params;
 
 // The genes a function reads; the others zeroed, as the decoder passes them.
 cgpip::Params only_used(cgpip::Params p, std::uint8_t uses) {

@@ -53,16 +53,21 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// Runs `tool` (a name in the build's bin folder) with a shell-quoted argument string.
-inline ToolResult run_tool(const std::string& tool, const std::string& args, const TempDir& scratch) {
+// Runs a program (absolute path) with a shell-quoted argument string.
+inline ToolResult run_program(const std::string& program, const std::string& args, const TempDir& scratch) {
   const std::string out = scratch / ".stdout", err = scratch / ".stderr";
-  const std::string cmd = "'" + (bin_dir() / tool).string() + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const std::string cmd = "'" + program + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
   const int raw = std::system(cmd.c_str());
   ToolResult r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
   r.out = slurp(out);
   r.err = slurp(err);
   return r;
+}
+
+// Runs `tool` (a name in the build's bin folder) with a shell-quoted argument string.
+inline ToolResult run_tool(const std::string& tool, const std::string& args, const TempDir& scratch) {
+  return run_program((bin_dir() / tool).string(), args, scratch);
 }
 
 inline int count_lines(const std::string& s) {
