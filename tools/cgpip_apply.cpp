@@ -1,6 +1,7 @@
 // cgpip-apply: run an evolved genome on images and write their masks (and overlays).
 #include "cgpip/evaluate.hpp"
 #include "common/cli.hpp"
+#include "common/overlay.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -11,22 +12,6 @@
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// The image with the detected pixels tinted red, as in the publications' figures.
-cv::Mat red_overlay(const cv::Mat& image, const cv::Mat& mask) {
-  cv::Mat overlay = image.clone();
-  cv::Mat red(image.size(), image.type(), cv::Scalar(0, 0, 255));
-  cv::Mat blended;
-  cv::addWeighted(image, 0.45, red, 0.55, 0.0, blended);
-  blended.copyTo(overlay, mask);
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-  cv::drawContours(overlay, contours, -1, cv::Scalar(0, 0, 255), 1);
-  return overlay;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Apply an evolved filter (genome JSON) to images: writes 0/255 masks, optionally overlays."};
@@ -59,7 +44,7 @@ int main(int argc, char** argv) {
     for (const auto& image : images) {
       const cv::Mat bgr = cgpip::read_image(image);
       Result r{image, cgpip::apply_filter(genome, bgr), {}};
-      if (overlay) r.overlay = red_overlay(bgr, r.mask);
+      if (overlay) r.overlay = icv_tools::red_overlay(bgr, r.mask);
       results.push_back(std::move(r));
     }
     icv_tools::require_writable_dir(out_dir, "--out");

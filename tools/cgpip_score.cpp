@@ -1,6 +1,7 @@
 // cgpip-score: a genome's MCC on labelled images (a dataset's test pairs by default).
 #include "cgpip/evaluate.hpp"
 #include "common/cli.hpp"
+#include "common/overlay.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -44,9 +45,7 @@ int main(int argc, char** argv) {
       pooled += c;
       per_image.push_back({{"image", li.name}, {"mcc", cgpip::mcc(c)}, {"tp", c.tp}, {"fp", c.fp}, {"tn", c.tn}, {"fn", c.fn}});
       if (!overlay_dir.empty()) {
-        cv::Mat overlay = li.image.clone();
-        overlay.setTo(cv::Scalar(0, 0, 255), mask);
-        cv::addWeighted(li.image, 0.5, overlay, 0.5, 0.0, overlay);
+        const cv::Mat overlay = icv_tools::red_overlay(li.image, mask);
         cgpip::write_image_atomically(fs::path(overlay_dir) / (fs::path(li.name).stem().string() + "_overlay.png"), overlay);
       }
     }
