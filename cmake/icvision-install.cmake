@@ -1,22 +1,31 @@
-# Installation: headers, the libraries (cgpip, icv_runtime, icv_codegen), the tools, a CMake package
-# (find_package(icvision) -> icvision::cgpip, icvision::runtime, icvision::codegen) and icvision.pc.
+# Installation: headers, the libraries, the tools, a CMake package (find_package(icvision) ->
+# icvision::cgpip, ::runtime, ::codegen, ::hardware, ::pipeline), icvision.pc, and the plugin toolchain
+# file with which the installed icv-run compiles .cpp filters.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 target_include_directories(cgpip PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-install(TARGETS cgpip icv_runtime icv_codegen EXPORT icvisionTargets
+install(TARGETS cgpip icv_runtime icv_codegen icv_hardware icv_pipeline EXPORT icvisionTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS cgpip-evolve cgpip-apply cgpip-score cgpip-prune cgpip-emit
+install(TARGETS cgpip-evolve cgpip-apply cgpip-score cgpip-prune cgpip-emit icv-run
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/cgpip/include/cgpip DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.hpp")
 install(FILES ${CMAKE_BINARY_DIR}/generated/cgpip/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cgpip)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/runtime/include/icv ${PROJECT_SOURCE_DIR}/codegen/include/icv
+  ${PROJECT_SOURCE_DIR}/hardware/include/icv
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+
+# How the installed icv-run compiles .cpp filters: the installed headers and libraries.
+install(CODE "
+  file(READ \"${CMAKE_BINARY_DIR}/generated/plugin-toolchain-install.json\" toolchain)
+  string(REPLACE \"@ICV_PREFIX@\" \"\${CMAKE_INSTALL_PREFIX}\" toolchain \"\${toolchain}\")
+  file(WRITE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/icvision/plugin-toolchain.json\" \"\${toolchain}\")
+  message(STATUS \"Installing: \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/icvision/plugin-toolchain.json\")")
 
 set(ICV_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/icvision)
 install(EXPORT icvisionTargets NAMESPACE icvision:: DESTINATION ${ICV_CMAKE_DIR})

@@ -21,11 +21,12 @@ endfunction()
 icv_add_test_dir(cgpip test_cgpip unit cgpip)
 icv_add_test_dir(tools test_tools e2e cgpip)
 icv_add_test_dir(runtime test_runtime unit icv_runtime cgpip)
+icv_add_test_dir(hardware test_hardware unit icv_hardware)
 include(${CMAKE_CURRENT_SOURCE_DIR}/codegen/codegen_tests.cmake)
 icv_add_test_dir(install test_install e2e cgpip)
 if(TARGET test_install)
   target_compile_definitions(test_install PRIVATE ICV_CMAKE="${CMAKE_COMMAND}" ICV_BUILD_DIR="${CMAKE_BINARY_DIR}")
-  add_dependencies(test_install cgpip-evolve cgpip-apply cgpip-score cgpip-prune cgpip-emit icv_codegen)
+  add_dependencies(test_install cgpip-evolve cgpip-apply cgpip-score cgpip-prune cgpip-emit icv-run icv_codegen)
 endif()
 
 if(ICV_BUILD_BENCH)
@@ -34,3 +35,9 @@ endif()
 
 # The end-to-end tests run the built tools.
 add_dependencies(test_tools cgpip-evolve cgpip-apply cgpip-score icv-make-demo)
+
+# icv-run end to end.
+icv_add_test_dir(run test_run e2e cgpip)
+if(TARGET test_run)
+  add_dependencies(test_run icv-run cgpip-evolve cgpip-emit cgpip-apply icv-make-demo)
+endif()

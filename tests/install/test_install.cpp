@@ -28,7 +28,8 @@ TEST(Install, ExternalProjectBuildsAnEmittedFilter) {
   for (const char* f :
        {"include/icv/icimage.hpp", "include/cgpip/version.hpp", "lib/libicv_runtime.a", "lib/libcgpip.a",
         "lib/cmake/icvision/icvisionConfig.cmake", "lib/pkgconfig/icvision.pc", "bin/cgpip-emit",
-        "bin/cgpip-prune", "bin/cgpip-evolve", "bin/cgpip-apply"}) {
+        "bin/cgpip-prune", "bin/cgpip-evolve", "bin/cgpip-apply", "bin/icv-run", "include/icv/hw/source.hpp",
+        "include/icv/filter_plugin.hpp", "lib/libicv_pipeline.a", "lib/libicv_hardware.a"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / ("prefix/" + std::string(f)))) << f;
   }
   // The installed tools: evolve, emit --standalone.
@@ -74,6 +75,21 @@ TEST(Install, ExternalProjectBuildsAnEmittedFilter) {
   ASSERT_FALSE(a.empty());
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(cv::countNonZero(a != b), 0);
+
+  // The installed icv-run compiles the emitted .cpp against the installed headers and libraries
+  // (the plugin toolchain file of share/icvision) and gives the same mask.
+  std::filesystem::create_directories(dir / "frames");
+  std::filesystem::copy_file(dir / "pair.png", dir / "frames/pair.png");
+  ASSERT_EQ(shell(q(bin + "icv-run") + " --filter box=" + q(project + "/BoxFinder.cpp") + " --cache " +
+                      q(dir / "cache") + " --source dir:" + q(dir / "frames") + " --masks " + q(dir / "run_masks"),
+                  dir, log),
+            0)
+      << log;
+  const std::string toolchain = icv_test::slurp(dir / "prefix/share/icvision/plugin-toolchain.json");
+  EXPECT_NE(toolchain.find(prefix + "/lib"), std::string::npos) << toolchain;
+  const cv::Mat c = cv::imread(dir / "run_masks/box/00000000.png", cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(c.size(), b.size());
+  EXPECT_EQ(cv::countNonZero(c != b), 0);
 
   // pkg-config: the hand-written two-line filter of docs/filters.md.
   if (std::system("command -v pkg-config >/dev/null 2>&1") != 0)

@@ -40,3 +40,6 @@ echo "== generated code: interpreted vs emitted vs emitted after pruning (640x48
 # EMIT_GENOME names another genome.
 tests/perf/run_emitted_perf.sh "$build" "${EMIT_GENOME:-$out/throughput-1.json}" \
   datasets/vosvs-ycb-robot/gl_gelatin_box.json "$out/emitted"
+
+echo "== icv-run: four filters on a 640x480 stereo stream"
+tests/perf/run_icv_run_perf.sh "$build" "$out/icv-run"

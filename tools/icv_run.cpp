@@ -1,0 +1,226 @@
+// icv-run: runs filters (genomes, emitted C++, plugins) on every frame of one or two camera
+// streams, finds each object's blobs and reports them as they happen.
+#include "common/cli.hpp"
+
+#include <icv/filters.hpp>
+#include <icv/hw/source.hpp>
+#include <icv/pipeline.hpp>
+#include <icv/sinks.hpp>
+#include <icv/stages.hpp>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <atomic>
+#include <csignal>
+#include <optional>
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted.store(true); }
+
+void install_sigint_handler() {
+  struct sigaction action {};
+  action.sa_handler = on_sigint;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;  // a second Ctrl-C kills at once
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+struct Flags {
+  std::vector<std::string> filters;
+  std::string source, left, right;
+  std::string pair_mode = "timestamp";
+  double pair_tolerance = 0.02;
+  bool realtime = false;
+  std::int64_t max_frames = -1;
+  double dir_fps = 30.0;
+  std::string detections, overlay, record, masks, stats;
+  int min_area = 20, max_blobs = 5, open_radius = 0, close_radius = 0;
+  int threads = 0;
+  std::size_t max_in_flight = 0;
+  std::string cache_dir, cxx;
+  int reconnects = 10;
+  bool compile_only = false, quiet = false, verbose = false;
+};
+
+void add_flags(CLI::App& app, Flags& f) {
+  app.add_option("--filter", f.filters,
+                 "NAME=PATH (repeatable): a genome .json, an emitted .cpp (compiled and cached) or a plugin .so")
+      ->required();
+  app.add_option("--source", f.source,
+                 "One camera: dir:PATH, video:PATH, datadumper:PATH, camera:N or a stream URL");
+  app.add_option("--left", f.left, "Stereo: the left eye's source (with --right)");
+  app.add_option("--right", f.right, "Stereo: the right eye's source (with --left)");
+  app.add_option("--pair", f.pair_mode, "Stereo pairing: timestamp (nearest within --pair-tolerance) or index")
+      ->check(CLI::IsMember({"timestamp", "index"}));
+  app.add_option("--pair-tolerance", f.pair_tolerance, "Stereo: seconds two frames may differ and still pair")
+      ->check(CLI::Range(0.0, 3600.0));
+  app.add_flag("--realtime", f.realtime, "Play recordings at their recorded rate (default: as fast as possible)");
+  app.add_option("--max-frames", f.max_frames, "Stop after N frames")->check(CLI::Range(std::int64_t{0}, INT64_MAX));
+  app.add_option("--fps", f.dir_fps, "Frame rate of dir: sources (their timestamps are index / fps)")
+      ->check(CLI::Range(0.001, 10000.0));
+  app.add_option("--detections", f.detections, "JSON lines, one a frame, to FILE (- for stdout)");
+  app.add_option("--overlay", f.overlay, "Overlays to DIR (one PNG a frame) or to FILE.mp4/.avi/.mkv");
+  app.add_option("--record", f.record, "Write the processed stream as a dataDumper folder DIR");
+  app.add_option("--masks", f.masks, "Each filter's mask to DIR/NAME[/EYE]/NNNNNNNN.png");
+  app.add_option("--stats", f.stats, "Per-stage timing, latency and counts to FILE.json at exit");
+  app.add_option("--min-area", f.min_area, "Ignore blobs smaller than PX pixels")->check(CLI::Range(1, 1 << 30));
+  app.add_option("--max-blobs", f.max_blobs, "Report at most N blobs a filter and eye (0: all)")
+      ->check(CLI::Range(0, 1 << 20));
+  app.add_option("--open", f.open_radius, "Clean masks with an opening of radius R before blobs")
+      ->check(CLI::Range(0, 64));
+  app.add_option("--close", f.close_radius, "Clean masks with a closing of radius R before blobs")
+      ->check(CLI::Range(0, 64));
+  app.add_option("--threads", f.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  app.add_option("--max-in-flight", f.max_in_flight, "Frames processed at once (0: twice the threads)")
+      ->check(CLI::Range(0, 1024));
+  app.add_option("--cache", f.cache_dir, "Compiled-filter cache (default $ICV_CACHE_DIR or ~/.cache/icvision/filters)");
+  app.add_option("--cxx", f.cxx, "C++ compiler for .cpp filters (default: the one icvision was built with)");
+  app.add_option("--reconnect", f.reconnects, "Live sources: reconnect attempts before giving up")
+      ->check(CLI::Range(0, 1000000));
+  app.add_flag("--compile-only", f.compile_only, "Compile the .cpp filters, print NAME PLUGIN.so for each, exit");
+  app.add_flag("--quiet,-q", f.quiet, "No progress, skip messages or summary on stderr");
+  app.add_flag("--verbose,-v", f.verbose, "Tell about compiling and caching filters");
+}
+
+std::unique_ptr<icv::hw::FrameSource> open(const std::string& spec, const std::string& flag,
+                                           const icv::hw::SourceOptions& options) {
+  try {
+    return icv::hw::open_source(spec, options);
+  } catch (const icv::hw::SourceError& e) {
+    throw cgpip::InputError(flag + " " + e.what());
+  }
+}
+
+int run(const Flags& f) {
+  const bool stereo = !f.left.empty() || !f.right.empty();
+  if (!f.compile_only) {
+    if (stereo && !f.source.empty()) throw cgpip::InputError("give either --source or --left/--right, not both");
+    if (stereo && (f.left.empty() || f.right.empty())) throw cgpip::InputError("stereo needs both --left and --right");
+    if (!stereo && f.source.empty()) throw cgpip::InputError("no input: give --source SRC or --left SRC --right SRC");
+  }
+  const auto log = [&](const std::string& line) {
+    if (!f.quiet) std::cerr << "icv-run: " << line << "\n";
+  };
+  std::optional<tbb::global_control> threads;
+  if (f.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, f.threads);
+
+  // Filters first: a filter that does not compile fails before any output exists.
+  icv::CompileOptions compile;
+  compile.cache_dir = f.cache_dir.empty() ? icv::default_cache_dir() : std::filesystem::path(f.cache_dir);
+  compile.cxx = f.cxx;
+  if (f.verbose && !f.quiet) compile.log = log;
+  auto filters = std::make_shared<std::vector<icv::NamedFilter>>();
+  std::vector<std::string> names;
+  for (const auto& spec : f.filters) {
+    filters->push_back(icv::load_named_filter(spec, compile));
+    for (const auto& n : names) {
+      if (n == filters->back().name) throw cgpip::InputError("--filter " + n + ": the name is given twice");
+    }
+    names.push_back(filters->back().name);
+  }
+  if (f.compile_only) {
+    for (const auto& spec : f.filters) {
+      const auto eq = spec.find('=');
+      const std::filesystem::path path = spec.substr(eq + 1);
+      const std::string ext = path.extension().string();
+      if (ext == ".cpp" || ext == ".cc" || ext == ".cxx") {
+        std::cout << spec.substr(0, eq) << " " << icv::compile_filter(path, compile).string() << "\n";
+      }
+    }
+    return icv_tools::kExitOk;
+  }
+
+  icv::hw::SourceOptions source_options;
+  source_options.dir_fps = f.dir_fps;
+  source_options.max_reconnects = f.reconnects;
+  source_options.should_stop = [] { return g_interrupted.load(); };
+  source_options.log = log;
+  std::unique_ptr<icv::Input> input;
+  if (stereo) {
+    icv::hw::StereoOptions so;
+    so.mode = f.pair_mode == "index" ? icv::hw::StereoOptions::Mode::Index : icv::hw::StereoOptions::Mode::Timestamp;
+    so.tolerance = f.pair_tolerance;
+    input = icv::make_stereo_input(std::make_unique<icv::hw::StereoPairer>(
+        open(f.left, "--left", source_options), open(f.right, "--right", source_options), so));
+  } else {
+    input = icv::make_mono_input(open(f.source, "--source", source_options));
+  }
+
+  // Every output is checked before the first frame.
+  if (!f.detections.empty() && f.detections != "-") icv_tools::require_writable_file(f.detections, "--detections");
+  if (!f.stats.empty()) icv_tools::require_writable_file(f.stats, "--stats");
+  if (!f.overlay.empty()) {
+    if (icv::is_video_path(f.overlay)) {
+      icv_tools::require_writable_file(f.overlay, "--overlay");
+    } else {
+      icv_tools::require_writable_dir(f.overlay, "--overlay");
+    }
+  }
+  if (!f.masks.empty()) icv_tools::require_writable_dir(f.masks, "--masks");
+  if (!f.record.empty()) {
+    if (std::filesystem::exists(f.record) && !std::filesystem::is_empty(f.record)) {
+      throw cgpip::InputError("--record '" + f.record + "': the folder exists and is not empty");
+    }
+    icv_tools::require_writable_dir(f.record, "--record");
+  }
+
+  const std::vector<std::string> eyes = input->eye_names();
+  std::vector<std::unique_ptr<icv::Stage>> stages;
+  stages.push_back(icv::make_channels_stage(filters));
+  stages.push_back(icv::make_filters_stage(filters));
+  stages.push_back(icv::make_blobs_stage({f.min_area, f.max_blobs, f.open_radius, f.close_radius}));
+  std::vector<std::unique_ptr<icv::Sink>> sinks;
+  if (!f.detections.empty()) sinks.push_back(icv::make_detections_sink(f.detections, names));
+  if (!f.masks.empty()) sinks.push_back(icv::make_masks_sink(f.masks, names, eyes));
+  if (!f.overlay.empty()) {
+    sinks.push_back(icv::make_overlay_sink(f.overlay, names, input->nominal_fps() > 0 ? input->nominal_fps() : f.dir_fps));
+  }
+  if (!f.record.empty()) sinks.push_back(icv::make_record_sink(f.record, names, eyes));
+
+  const int workers = f.threads > 0 ? f.threads : tbb::info::default_concurrency();
+  icv::PipelineOptions options;
+  options.max_in_flight = f.max_in_flight > 0 ? f.max_in_flight : static_cast<std::size_t>(2 * workers);
+  options.realtime = f.realtime;
+  options.max_frames = f.max_frames;
+  options.should_stop = [] { return g_interrupted.load(); };
+  options.filter_names = names;
+  if (!f.quiet) options.on_skip = [&](const std::string& reason) { log("skipped " + reason); };
+  const bool progress = !f.quiet && icv_tools::stderr_is_terminal();
+  if (progress) {
+    options.on_frame = [](std::int64_t n) {
+      if (n % 10 == 0) std::cerr << "\ricv-run: frame " << n << std::flush;
+    };
+  }
+  install_sigint_handler();
+  icv::Pipeline pipeline(std::move(input), std::move(stages), std::move(sinks), std::move(options));
+  const icv::RunStats stats = pipeline.run();
+  if (progress) std::cerr << "\r\033[K";
+  if (!f.quiet) std::cerr << "icv-run: " << stats.to_text() << "\n";
+  if (!f.stats.empty()) {
+    nlohmann::json j = stats.to_json();
+    j["tool"] = std::string("icv-run ") + cgpip::kVersion;
+    j["written"] = cgpip::utc_timestamp();
+    nlohmann::json filter_list = nlohmann::json::array();
+    for (const auto& nf : *filters) {
+      filter_list.push_back({{"name", nf.name}, {"path", nf.path.string()}, {"kind", nf.filter->kind()},
+                             {"max_side", nf.filter->max_side()}});
+    }
+    j["filter_list"] = filter_list;
+    j["threads"] = workers;
+    cgpip::write_file_atomically(f.stats, j.dump(2) + "\n");
+  }
+  return icv_tools::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Run CGP-IP filters on camera streams: blobs of every filter, every frame, as they happen."};
+  Flags flags;
+  add_flags(app, flags);
+  return icv_tools::run_tool("icv-run", app, argc, argv, [&] { return run(flags); });
+}
