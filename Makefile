@@ -27,12 +27,16 @@ build: $(BUILD)/CMakeCache.txt
 test: deps build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
-# Evolve a tea-box detector from two of the generated demo images, apply it to the others.
+# Evolve a tea-box detector from two of the generated demo images, apply it to the others, then
+# run it with icv-run over the images as a stream (detections, overlays, timing).
 demo: deps build
 	$(BUILD)/bin/icv-make-demo --out $(DEMO)/data --seed 1
 	$(BUILD)/bin/cgpip-evolve --dataset $(DEMO)/data/manifest.json --time-budget 20 \
 	  --seed 1 --out $(DEMO)/teabox.json --log $(DEMO)/run.jsonl --stats $(DEMO)/stats.json
 	$(BUILD)/bin/cgpip-score $(DEMO)/teabox.json --dataset $(DEMO)/data/manifest.json --overlay $(DEMO)/overlays
+	rm -rf $(DEMO)/run && mkdir -p $(DEMO)/run
+	$(BUILD)/bin/icv-run --filter teabox=$(DEMO)/teabox.json --source dir:$(DEMO)/data/images \
+	  --detections $(DEMO)/run/detections.jsonl --overlay $(DEMO)/run/overlays --stats $(DEMO)/run/stats.json
 
 bench: deps build
 	tests/perf/run_benchmarks.sh $(BUILD)

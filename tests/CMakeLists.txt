@@ -20,7 +20,7 @@ endfunction()
 
 icv_add_test_dir(cgpip test_cgpip unit cgpip)
 icv_add_test_dir(tools test_tools e2e cgpip)
-icv_add_test_dir(runtime test_runtime unit icv_runtime cgpip)
+icv_add_test_dir(runtime test_runtime unit icv_pipeline cgpip)
 icv_add_test_dir(hardware test_hardware unit icv_hardware)
 include(${CMAKE_CURRENT_SOURCE_DIR}/codegen/codegen_tests.cmake)
 icv_add_test_dir(install test_install e2e cgpip)

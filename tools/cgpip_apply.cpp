@@ -1,17 +1,15 @@
 // cgpip-apply: run an evolved genome on images and write their masks (and overlays).
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
 #include "cgpip/evaluate.hpp"
 #include "common/cli.hpp"
 #include "common/overlay.hpp"
 
-#include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
-
-#include <filesystem>
-#include <iostream>
-#include <set>
-
 namespace fs = std::filesystem;
-
 
 int main(int argc, char** argv) {
   CLI::App app{"Apply an evolved filter (genome JSON) to images: writes 0/255 masks, optionally overlays."};
@@ -23,7 +21,8 @@ int main(int argc, char** argv) {
   app.add_option("images", images, "Images to run the filter on")->required();
   app.add_option("--out", out_dir, "Folder for the masks (same base name, .png)")->required();
   app.add_flag("--overlay", overlay, "Also write NAME_overlay.png: the image with the detection in red");
-  app.add_option("--max-side", max_side, "Override the genome's working scale (0: native size)")->check(CLI::Range(0, 100000));
+  app.add_option("--max-side", max_side, "Override the genome's working scale (0: native size)")
+      ->check(CLI::Range(0, 100000));
   app.add_flag("--json", json, "Print one JSON line per image (object pixels, share) on stdout");
 
   return icv_tools::run_tool("cgpip-apply", app, argc, argv, [&]() -> int {
@@ -32,7 +31,8 @@ int main(int argc, char** argv) {
     std::set<std::string> stems;
     for (const auto& image : images) {
       if (!stems.insert(fs::path(image).stem().string()).second) {
-        throw cgpip::InputError("'" + image + "': another input has the same base name; its mask would be overwritten");
+        throw cgpip::InputError("'" + image +
+                                "': another input has the same base name; its mask would be overwritten");
       }
     }
     // Read and run everything first, so that bad input leaves no partial output.
@@ -57,7 +57,8 @@ int main(int argc, char** argv) {
         std::cout << nlohmann::json{{"image", r.image.string()},
                                     {"mask", (fs::path(out_dir) / (stem + ".png")).string()},
                                     {"object_pixels", object},
-                                    {"object_share", static_cast<double>(object) / static_cast<double>(r.mask.total())}}
+                                    {"object_share",
+                                     static_cast<double>(object) / static_cast<double>(r.mask.total())}}
                          .dump()
                   << "\n";
       }

@@ -1,17 +1,16 @@
 // cgpip-evolve: evolve an image filter from labelled images with CGP-IP.
-#include "cgpip/evolve.hpp"
-#include "cgpip/functions.hpp"
-#include "common/cli.hpp"
-#include "common/training_flags.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <csignal>
 #include <ctime>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "cgpip/evolve.hpp"
+#include "cgpip/functions.hpp"
+#include "common/cli.hpp"
+#include "common/training_flags.hpp"
 
 namespace {
 
@@ -36,8 +35,11 @@ int list_functions(bool json) {
   if (json) {
     nlohmann::json out = nlohmann::json::array();
     for (const auto& f : table) {
-      out.push_back({{"name", f.name}, {"arity", f.arity}, {"genes", uses_text(f.uses)},
-                     {"method", f.method}, {"doc", f.doc}});
+      out.push_back({{"name", f.name},
+                     {"arity", f.arity},
+                     {"genes", uses_text(f.uses)},
+                     {"method", f.method},
+                     {"doc", f.doc}});
     }
     std::cout << out.dump(2) << "\n";
     return 0;
@@ -57,10 +59,11 @@ class ProgressLine {
     const double evals = static_cast<double>(r.evaluations);
     const double rate = r.elapsed > 0 ? evals / r.elapsed : 0.0;
     std::ostringstream s;
-    s << "\r" << r.evaluations << " evals  best MCC " << std::fixed << std::setprecision(4) << r.best_mcc << "  "
-      << std::setprecision(0) << rate << " evals/s";
+    s << "\r" << r.evaluations << " evals  best MCC " << std::fixed << std::setprecision(4) << r.best_mcc
+      << "  " << std::setprecision(0) << rate << " evals/s";
     if (c.time_budget > 0) s << "  " << std::max(0.0, c.time_budget - r.elapsed) << " s left";
-    if (c.max_evals >= 0 && rate > 0) s << "  " << std::max(0.0, (static_cast<double>(c.max_evals) - evals) / rate) << " s to budget";
+    if (c.max_evals >= 0 && rate > 0)
+      s << "  " << std::max(0.0, (static_cast<double>(c.max_evals) - evals) / rate) << " s to budget";
     s << "   ";
     std::cerr << s.str() << std::flush;
     shown_ = true;
@@ -88,28 +91,43 @@ int main(int argc, char** argv) {
   double time_budget = -1;
 
   app.add_option("--out", out_file, "Where to write the best genome (JSON)");
-  app.add_option("--max-evals", max_evals, "Stop after N evaluations (the initial parents included)")->check(CLI::NonNegativeNumber);
-  app.add_option("--time-budget", time_budget, "Stop after SECONDS (default 60 when no --max-evals is given)")->check(CLI::NonNegativeNumber);
-  app.add_option("--target-fitness", config.target_fitness, "Stop once the best fitness 1-|MCC| is at most F")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--max-evals", max_evals, "Stop after N evaluations (the initial parents included)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--time-budget", time_budget, "Stop after SECONDS (default 60 when no --max-evals is given)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--target-fitness", config.target_fitness, "Stop once the best fitness 1-|MCC| is at most F")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", config.seed, "Random seed; the same seed gives the same genome for any --threads");
   app.add_option("--threads", config.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
   app.add_option("--nodes", config.nodes, "Nodes per genome")->check(CLI::Range(1, 10000));
   app.add_option("--islands", config.islands, "Islands")->check(CLI::Range(1, 1024));
-  app.add_option("--offspring", config.offspring, "Offspring per island and generation (the lambda of 1+lambda)")->check(CLI::Range(1, 1024));
-  app.add_option("--mutation-rate", config.mutation_rate, "Share of all genes mutated in an offspring")->check(CLI::Range(1e-9, 1.0));
-  app.add_option("--sync-interval", config.sync_interval, "Generations between island synchronisations")->check(CLI::Range(1, 1000000));
+  app.add_option("--offspring", config.offspring,
+                 "Offspring per island and generation (the lambda of 1+lambda)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--mutation-rate", config.mutation_rate, "Share of all genes mutated in an offspring")
+      ->check(CLI::Range(1e-9, 1.0));
+  app.add_option("--sync-interval", config.sync_interval, "Generations between island synchronisations")
+      ->check(CLI::Range(1, 1000000));
   app.add_flag("--no-parsimony", no_parsimony, "Do not prefer the shorter program among equally fit ones");
-  app.add_option("--augment", augment.copies, "Photometrically augmented copies of each training image")->check(CLI::Range(0, 64));
-  app.add_option("--augment-brightness", augment.brightness, "Brightness shift, share of 255 (+-)")->check(CLI::Range(0.0, 1.0));
-  app.add_option("--augment-contrast", augment.contrast, "Contrast gain range (1 +- C)")->check(CLI::Range(0.0, 0.95));
+  app.add_option("--augment", augment.copies, "Photometrically augmented copies of each training image")
+      ->check(CLI::Range(0, 64));
+  app.add_option("--augment-brightness", augment.brightness, "Brightness shift, share of 255 (+-)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--augment-contrast", augment.contrast, "Contrast gain range (1 +- C)")
+      ->check(CLI::Range(0.0, 0.95));
   app.add_option("--augment-gamma", augment.gamma, "Gamma range, exp(+-G)")->check(CLI::Range(0.0, 3.0));
-  app.add_option("--augment-colour", augment.colour, "Per-channel colour gain range (1 +- C)")->check(CLI::Range(0.0, 0.95));
-  app.add_option("--augment-noise", augment.noise, "Sensor noise sigma in grey levels")->check(CLI::Range(0.0, 128.0));
-  app.add_option("--scale-jitter", augment.scale_jitter, "Augmented copies are also resized by 1 +- S")->check(CLI::Range(0.0, 0.9));
+  app.add_option("--augment-colour", augment.colour, "Per-channel colour gain range (1 +- C)")
+      ->check(CLI::Range(0.0, 0.95));
+  app.add_option("--augment-noise", augment.noise, "Sensor noise sigma in grey levels")
+      ->check(CLI::Range(0.0, 128.0));
+  app.add_option("--scale-jitter", augment.scale_jitter, "Augmented copies are also resized by 1 +- S")
+      ->check(CLI::Range(0.0, 0.9));
   app.add_option("--log", log_file, "Write one JSON line per synchronisation to FILE");
   app.add_option("--stats", stats_file, "Write run statistics (JSON) to FILE at the end");
-  app.add_option("--checkpoint", checkpoint_file, "Write the search state to FILE (atomically) at every synchronisation");
-  app.add_option("--resume", resume_file, "Continue the run saved in a checkpoint FILE (same data and search flags)");
+  app.add_option("--checkpoint", checkpoint_file,
+                 "Write the search state to FILE (atomically) at every synchronisation");
+  app.add_option("--resume", resume_file,
+                 "Continue the run saved in a checkpoint FILE (same data and search flags)");
   app.add_flag("--quiet,-q", quiet, "No progress line on stderr");
   app.add_flag("--list-functions", list, "Print the function table and exit");
   app.add_flag("--json", list_json, "With --list-functions: print it as JSON");
@@ -131,7 +149,8 @@ int main(int argc, char** argv) {
     const auto images = training.load();
     const cgpip::TrainingSet set = cgpip::make_training_set(images, augment, config.seed);
     cgpip::Evolution evolution(set, config);
-    if (!resume_file.empty()) evolution.restore(cgpip::read_json_file(resume_file, "--resume"), "--resume '" + resume_file + "'");
+    if (!resume_file.empty())
+      evolution.restore(cgpip::read_json_file(resume_file, "--resume"), "--resume '" + resume_file + "'");
 
     std::ofstream log;
     if (!log_file.empty()) {
@@ -143,31 +162,39 @@ int main(int argc, char** argv) {
     const cgpip::StopReason reason = evolution.run(
         [&](const cgpip::SyncRecord& r) {
           if (log.is_open()) {
-            const nlohmann::json line = {{"generation", r.generation},       {"evaluations", r.evaluations},
-                                         {"best_fitness", r.best_fitness},   {"best_mcc", r.best_mcc},
-                                         {"active_nodes", r.active_nodes},   {"elapsed", r.elapsed}};
+            const nlohmann::json line = {{"generation", r.generation},     {"evaluations", r.evaluations},
+                                         {"best_fitness", r.best_fitness}, {"best_mcc", r.best_mcc},
+                                         {"active_nodes", r.active_nodes}, {"elapsed", r.elapsed}};
             log << line.dump() << "\n" << std::flush;
           }
-          if (!checkpoint_file.empty()) cgpip::write_file_atomically(checkpoint_file, evolution.checkpoint().dump());
+          if (!checkpoint_file.empty())
+            cgpip::write_file_atomically(checkpoint_file, evolution.checkpoint().dump());
           progress.update(r, config);
         },
         &g_interrupted);
 
     const cgpip::Evaluation& best = evolution.best_evaluation();
     const cgpip::EvolveStats& stats = evolution.stats();
-    nlohmann::json extra = {
-        {"training", training.describe(images)},
-        {"search",
-         {{"nodes", config.nodes}, {"islands", config.islands}, {"offspring", config.offspring},
-          {"mutation_rate", config.mutation_rate}, {"sync_interval", config.sync_interval},
-          {"parsimony", config.parsimony}, {"stop_reason", cgpip::to_string(reason)},
-          {"generations", evolution.generation()}}},
-        {"augmentation",
-         {{"copies", augment.copies}, {"brightness", augment.brightness}, {"contrast", augment.contrast},
-          {"gamma", augment.gamma}, {"colour", augment.colour}, {"noise", augment.noise},
-          {"scale_jitter", augment.scale_jitter}}},
-        {"generator", {{"tool", "cgpip-evolve"}, {"version", cgpip::kVersion}}},
-        {"created", cgpip::utc_timestamp()}};
+    nlohmann::json extra = {{"training", training.describe(images)},
+                            {"search",
+                             {{"nodes", config.nodes},
+                              {"islands", config.islands},
+                              {"offspring", config.offspring},
+                              {"mutation_rate", config.mutation_rate},
+                              {"sync_interval", config.sync_interval},
+                              {"parsimony", config.parsimony},
+                              {"stop_reason", cgpip::to_string(reason)},
+                              {"generations", evolution.generation()}}},
+                            {"augmentation",
+                             {{"copies", augment.copies},
+                              {"brightness", augment.brightness},
+                              {"contrast", augment.contrast},
+                              {"gamma", augment.gamma},
+                              {"colour", augment.colour},
+                              {"noise", augment.noise},
+                              {"scale_jitter", augment.scale_jitter}}},
+                            {"generator", {{"tool", "cgpip-evolve"}, {"version", cgpip::kVersion}}},
+                            {"created", cgpip::utc_timestamp()}};
     cgpip::GenomeInfo info;
     info.max_side = training.max_side;
     info.fitness = best.fitness;
@@ -197,7 +224,8 @@ int main(int argc, char** argv) {
       std::cerr << "cgpip-evolve: " << cgpip::to_string(reason) << " after " << stats.evaluations
                 << " evaluations in " << std::fixed << std::setprecision(1) << stats.wall_seconds << " s ("
                 << std::setprecision(0) << stats.evaluations_per_second() << "/s); training MCC "
-                << std::setprecision(4) << best.mcc << ", " << best.active_nodes << " active nodes -> " << out_file << "\n";
+                << std::setprecision(4) << best.mcc << ", " << best.active_nodes << " active nodes -> "
+                << out_file << "\n";
     }
     return icv_tools::kExitOk;
   });

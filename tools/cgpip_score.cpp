@@ -1,14 +1,13 @@
 // cgpip-score: a genome's MCC on labelled images (a dataset's test pairs by default).
-#include "cgpip/evaluate.hpp"
-#include "common/cli.hpp"
-#include "common/overlay.hpp"
-
-#include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cgpip/evaluate.hpp"
+#include "common/cli.hpp"
+#include "common/overlay.hpp"
 
 namespace fs = std::filesystem;
 
@@ -30,7 +29,9 @@ int main(int argc, char** argv) {
     if (!dataset.empty()) {
       const cgpip::Manifest m = cgpip::load_manifest(dataset);
       pairs = train_split ? m.train : m.test;
-      if (pairs.empty()) throw cgpip::InputError("'" + dataset + "': the manifest has no " + (train_split ? "training" : "test") + " pair");
+      if (pairs.empty())
+        throw cgpip::InputError("'" + dataset + "': the manifest has no " +
+                                (train_split ? "training" : "test") + " pair");
     }
     for (const auto& p : pairs_args) pairs.push_back(cgpip::parse_pair_argument(p));
     if (pairs.empty()) throw cgpip::InputError("nothing to score: give --dataset or --pair IMAGE:MASK");
@@ -43,21 +44,30 @@ int main(int argc, char** argv) {
       const cv::Mat mask = cgpip::apply_filter(genome, li.image);
       const cgpip::Counts c = cgpip::count_binary(mask, li.mask);
       pooled += c;
-      per_image.push_back({{"image", li.name}, {"mcc", cgpip::mcc(c)}, {"tp", c.tp}, {"fp", c.fp}, {"tn", c.tn}, {"fn", c.fn}});
+      per_image.push_back({{"image", li.name},
+                           {"mcc", cgpip::mcc(c)},
+                           {"tp", c.tp},
+                           {"fp", c.fp},
+                           {"tn", c.tn},
+                           {"fn", c.fn}});
       if (!overlay_dir.empty()) {
         const cv::Mat overlay = icv_tools::red_overlay(li.image, mask);
-        cgpip::write_image_atomically(fs::path(overlay_dir) / (fs::path(li.name).stem().string() + "_overlay.png"), overlay);
+        cgpip::write_image_atomically(
+            fs::path(overlay_dir) / (fs::path(li.name).stem().string() + "_overlay.png"), overlay);
       }
     }
     const double pooled_mcc = cgpip::mcc(pooled);
     if (json) {
-      std::cout << nlohmann::json{{"genome", genome_file}, {"pooled_mcc", pooled_mcc}, {"images", per_image}}.dump(2) << "\n";
+      std::cout << nlohmann::json{{"genome", genome_file}, {"pooled_mcc", pooled_mcc}, {"images", per_image}}
+                       .dump(2)
+                << "\n";
     } else {
       for (const auto& r : per_image) {
         std::cout << std::left << std::setw(60) << r["image"].get<std::string>() << " MCC " << std::fixed
                   << std::setprecision(4) << r["mcc"].get<double>() << "\n";
       }
-      std::cout << "pooled MCC over " << images.size() << " images: " << std::fixed << std::setprecision(4) << pooled_mcc << "\n";
+      std::cout << "pooled MCC over " << images.size() << " images: " << std::fixed << std::setprecision(4)
+                << pooled_mcc << "\n";
     }
     return icv_tools::kExitOk;
   });

@@ -1,19 +1,18 @@
 // icv-run: runs filters (genomes, emitted C++, plugins) on every frame of one or two camera
 // streams, finds each object's blobs and reports them as they happen.
-#include "common/cli.hpp"
-
-#include <icv/filters.hpp>
-#include <icv/hw/source.hpp>
-#include <icv/pipeline.hpp>
-#include <icv/sinks.hpp>
-#include <icv/stages.hpp>
-
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
 #include <atomic>
 #include <csignal>
+#include <icv/filters.hpp>
+#include <icv/hw/source.hpp>
+#include <icv/pipeline.hpp>
+#include <icv/sinks.hpp>
+#include <icv/stages.hpp>
 #include <optional>
+
+#include "common/cli.hpp"
 
 namespace {
 
@@ -47,19 +46,23 @@ struct Flags {
 };
 
 void add_flags(CLI::App& app, Flags& f) {
-  app.add_option("--filter", f.filters,
-                 "NAME=PATH (repeatable): a genome .json, an emitted .cpp (compiled and cached) or a plugin .so")
+  app.add_option(
+         "--filter", f.filters,
+         "NAME=PATH (repeatable): a genome .json, an emitted .cpp (compiled and cached) or a plugin .so")
       ->required();
   app.add_option("--source", f.source,
                  "One camera: dir:PATH, video:PATH, datadumper:PATH, camera:N or a stream URL");
   app.add_option("--left", f.left, "Stereo: the left eye's source (with --right)");
   app.add_option("--right", f.right, "Stereo: the right eye's source (with --left)");
-  app.add_option("--pair", f.pair_mode, "Stereo pairing: timestamp (nearest within --pair-tolerance) or index")
+  app.add_option("--pair", f.pair_mode,
+                 "Stereo pairing: timestamp (nearest within --pair-tolerance) or index")
       ->check(CLI::IsMember({"timestamp", "index"}));
   app.add_option("--pair-tolerance", f.pair_tolerance, "Stereo: seconds two frames may differ and still pair")
       ->check(CLI::Range(0.0, 3600.0));
-  app.add_flag("--realtime", f.realtime, "Play recordings at their recorded rate (default: as fast as possible)");
-  app.add_option("--max-frames", f.max_frames, "Stop after N frames")->check(CLI::Range(std::int64_t{0}, INT64_MAX));
+  app.add_flag("--realtime", f.realtime,
+               "Play recordings at their recorded rate (default: as fast as possible)");
+  app.add_option("--max-frames", f.max_frames, "Stop after N frames")
+      ->check(CLI::Range(std::int64_t{0}, INT64_MAX));
   app.add_option("--fps", f.dir_fps, "Frame rate of dir: sources (their timestamps are index / fps)")
       ->check(CLI::Range(0.001, 10000.0));
   app.add_option("--detections", f.detections, "JSON lines, one a frame, to FILE (- for stdout)");
@@ -67,7 +70,8 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--record", f.record, "Write the processed stream as a dataDumper folder DIR");
   app.add_option("--masks", f.masks, "Each filter's mask to DIR/NAME[/EYE]/NNNNNNNN.png");
   app.add_option("--stats", f.stats, "Per-stage timing, latency and counts to FILE.json at exit");
-  app.add_option("--min-area", f.min_area, "Ignore blobs smaller than PX pixels")->check(CLI::Range(1, 1 << 30));
+  app.add_option("--min-area", f.min_area, "Ignore blobs smaller than PX pixels")
+      ->check(CLI::Range(1, 1 << 30));
   app.add_option("--max-blobs", f.max_blobs, "Report at most N blobs a filter and eye (0: all)")
       ->check(CLI::Range(0, 1 << 20));
   app.add_option("--open", f.open_radius, "Clean masks with an opening of radius R before blobs")
@@ -77,11 +81,13 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--threads", f.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
   app.add_option("--max-in-flight", f.max_in_flight, "Frames processed at once (0: twice the threads)")
       ->check(CLI::Range(0, 1024));
-  app.add_option("--cache", f.cache_dir, "Compiled-filter cache (default $ICV_CACHE_DIR or ~/.cache/icvision/filters)");
+  app.add_option("--cache", f.cache_dir,
+                 "Compiled-filter cache (default $ICV_CACHE_DIR or ~/.cache/icvision/filters)");
   app.add_option("--cxx", f.cxx, "C++ compiler for .cpp filters (default: the one icvision was built with)");
   app.add_option("--reconnect", f.reconnects, "Live sources: reconnect attempts before giving up")
       ->check(CLI::Range(0, 1000000));
-  app.add_flag("--compile-only", f.compile_only, "Compile the .cpp filters, print NAME PLUGIN.so for each, exit");
+  app.add_flag("--compile-only", f.compile_only,
+               "Compile the .cpp filters, print NAME PLUGIN.so for each, exit");
   app.add_flag("--quiet,-q", f.quiet, "No progress, skip messages or summary on stderr");
   app.add_flag("--verbose,-v", f.verbose, "Tell about compiling and caching filters");
 }
@@ -98,9 +104,12 @@ std::unique_ptr<icv::hw::FrameSource> open(const std::string& spec, const std::s
 int run(const Flags& f) {
   const bool stereo = !f.left.empty() || !f.right.empty();
   if (!f.compile_only) {
-    if (stereo && !f.source.empty()) throw cgpip::InputError("give either --source or --left/--right, not both");
-    if (stereo && (f.left.empty() || f.right.empty())) throw cgpip::InputError("stereo needs both --left and --right");
-    if (!stereo && f.source.empty()) throw cgpip::InputError("no input: give --source SRC or --left SRC --right SRC");
+    if (stereo && !f.source.empty())
+      throw cgpip::InputError("give either --source or --left/--right, not both");
+    if (stereo && (f.left.empty() || f.right.empty()))
+      throw cgpip::InputError("stereo needs both --left and --right");
+    if (!stereo && f.source.empty())
+      throw cgpip::InputError("no input: give --source SRC or --left SRC --right SRC");
   }
   const auto log = [&](const std::string& line) {
     if (!f.quiet) std::cerr << "icv-run: " << line << "\n";
@@ -142,7 +151,8 @@ int run(const Flags& f) {
   std::unique_ptr<icv::Input> input;
   if (stereo) {
     icv::hw::StereoOptions so;
-    so.mode = f.pair_mode == "index" ? icv::hw::StereoOptions::Mode::Index : icv::hw::StereoOptions::Mode::Timestamp;
+    so.mode = f.pair_mode == "index" ? icv::hw::StereoOptions::Mode::Index
+                                     : icv::hw::StereoOptions::Mode::Timestamp;
     so.tolerance = f.pair_tolerance;
     input = icv::make_stereo_input(std::make_unique<icv::hw::StereoPairer>(
         open(f.left, "--left", source_options), open(f.right, "--right", source_options), so));
@@ -151,7 +161,8 @@ int run(const Flags& f) {
   }
 
   // Every output is checked before the first frame.
-  if (!f.detections.empty() && f.detections != "-") icv_tools::require_writable_file(f.detections, "--detections");
+  if (!f.detections.empty() && f.detections != "-")
+    icv_tools::require_writable_file(f.detections, "--detections");
   if (!f.stats.empty()) icv_tools::require_writable_file(f.stats, "--stats");
   if (!f.overlay.empty()) {
     if (icv::is_video_path(f.overlay)) {
@@ -177,7 +188,8 @@ int run(const Flags& f) {
   if (!f.detections.empty()) sinks.push_back(icv::make_detections_sink(f.detections, names));
   if (!f.masks.empty()) sinks.push_back(icv::make_masks_sink(f.masks, names, eyes));
   if (!f.overlay.empty()) {
-    sinks.push_back(icv::make_overlay_sink(f.overlay, names, input->nominal_fps() > 0 ? input->nominal_fps() : f.dir_fps));
+    sinks.push_back(icv::make_overlay_sink(f.overlay, names,
+                                           input->nominal_fps() > 0 ? input->nominal_fps() : f.dir_fps));
   }
   if (!f.record.empty()) sinks.push_back(icv::make_record_sink(f.record, names, eyes));
 
@@ -206,7 +218,9 @@ int run(const Flags& f) {
     j["written"] = cgpip::utc_timestamp();
     nlohmann::json filter_list = nlohmann::json::array();
     for (const auto& nf : *filters) {
-      filter_list.push_back({{"name", nf.name}, {"path", nf.path.string()}, {"kind", nf.filter->kind()},
+      filter_list.push_back({{"name", nf.name},
+                             {"path", nf.path.string()},
+                             {"kind", nf.filter->kind()},
                              {"max_side", nf.filter->max_side()}});
     }
     j["filter_list"] = filter_list;

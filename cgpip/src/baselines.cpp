@@ -18,8 +18,7 @@ cv::Mat to8u(const cv::Mat& channel) {
   return out;
 }
 
-Counts pooled_counts(const std::vector<cv::Mat>& predictions,
-                     const std::vector<LabelledImage>& set) {
+Counts pooled_counts(const std::vector<cv::Mat>& predictions, const std::vector<LabelledImage>& set) {
   Counts c;
   for (std::size_t i = 0; i < set.size(); ++i) c += count_binary(predictions[i], set[i].mask);
   return c;
@@ -92,8 +91,7 @@ cv::Mat OtsuBaseline::predict(const cv::Mat& bgr8) const {
 }
 
 std::string OtsuBaseline::describe() const {
-  return std::string(kChannelNames[channel]) + (object_above ? " > " : " <= ") +
-         format_number(threshold);
+  return std::string(kChannelNames[channel]) + (object_above ? " > " : " <= ") + format_number(threshold);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -113,8 +111,7 @@ void ChannelBoxBaseline::fit(const std::vector<LabelledImage>& train) {
     }
   }
   auto percentile = [](std::vector<float>& v, double p) {
-    const auto k =
-        static_cast<std::size_t>(std::lround(p / 100.0 * static_cast<double>(v.size() - 1)));
+    const auto k = static_cast<std::size_t>(std::lround(p / 100.0 * static_cast<double>(v.size() - 1)));
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
     return v[k];
   };
@@ -138,8 +135,8 @@ cv::Mat ChannelBoxBaseline::predict(const cv::Mat& bgr8) const {
 std::string ChannelBoxBaseline::describe() const {
   std::ostringstream s;
   for (int c = 0; c < kNumChannels; ++c) {
-    s << (c ? " " : "") << kChannelNames[c] << "[" << std::lround(low[c]) << ","
-      << std::lround(high[c]) << "]";
+    s << (c ? " " : "") << kChannelNames[c] << "[" << std::lround(low[c]) << "," << std::lround(high[c])
+      << "]";
   }
   return s.str();
 }

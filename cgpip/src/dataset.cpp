@@ -1,17 +1,16 @@
 #include "cgpip/dataset.hpp"
 
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <system_error>
-
-#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -25,7 +24,8 @@ PairPath pair_from_json(const nlohmann::json& entry, const fs::path& base, const
                         const std::string& where) {
   if (!entry.is_object() || !entry.contains("image") || !entry.contains("mask") ||
       !entry["image"].is_string() || !entry["mask"].is_string()) {
-    throw InputError(quoted(file) + ": " + where + " must be an object with string fields 'image' and 'mask'");
+    throw InputError(quoted(file) + ": " + where +
+                     " must be an object with string fields 'image' and 'mask'");
   }
   return {base / entry["image"].get<std::string>(), base / entry["mask"].get<std::string>()};
 }
@@ -73,7 +73,8 @@ Manifest load_manifest(const fs::path& file) {
       target.push_back(pair_from_json(entry, base, file, std::string(key) + "[" + std::to_string(i++) + "]"));
     }
   }
-  if (m.train.empty()) throw InputError(quoted(file) + ": the manifest has no training pair ('train' is empty)");
+  if (m.train.empty())
+    throw InputError(quoted(file) + ": the manifest has no training pair ('train' is empty)");
   return m;
 }
 
@@ -142,8 +143,8 @@ std::vector<LabelledImage> load_pairs(const std::vector<PairPath>& pairs, int ma
           << quoted(pair.image) << " is " << image.cols << "x" << image.rows;
       throw InputError(msg.str());
     }
-    out.push_back({to_working_scale(image, max_side), mask_to_working_scale(mask, max_side),
-                   pair.image.string()});
+    out.push_back(
+        {to_working_scale(image, max_side), mask_to_working_scale(mask, max_side), pair.image.string()});
   }
   return out;
 }

@@ -1,11 +1,10 @@
 #include "cgpip/evaluate.hpp"
 
-#include "cgpip/rng.hpp"
-
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "cgpip/rng.hpp"
 
 namespace cgpip {
 
@@ -33,7 +32,8 @@ LabelledImage augment(const LabelledImage& li, const AugmentConfig& config, Rng&
   const double gamma = std::exp(rng.uniform(-config.gamma, config.gamma));
   double gain[3];
   for (double& g : gain) g = 1.0 + rng.uniform(-config.colour, config.colour);
-  const double scale = config.scale_jitter > 0 ? 1.0 + rng.uniform(-config.scale_jitter, config.scale_jitter) : 1.0;
+  const double scale =
+      config.scale_jitter > 0 ? 1.0 + rng.uniform(-config.scale_jitter, config.scale_jitter) : 1.0;
   const std::uint64_t noise_seed = rng.next();
 
   cv::Mat f;
@@ -85,8 +85,8 @@ TrainingSet make_training_set(const std::vector<LabelledImage>& images, const Au
   return set;
 }
 
-Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent,
-                    NodeCache* out, EvalCounters& counters) {
+Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent, NodeCache* out,
+                    EvalCounters& counters) {
   const std::size_t n_images = set.inputs.size();
   const std::size_t n_steps = ph.steps.size();
   // Per step: the parent's outputs to reuse, or an earlier step of this individual with the same
@@ -121,7 +121,8 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
         mine[j] = run_step(ph.steps[j], set.inputs[i], mine);
       }
     }
-    e.counts += count_thresholded(slot_image(ph.output_slot, set.inputs[i], mine), ph.threshold, set.masks[i]);
+    e.counts +=
+        count_thresholded(slot_image(ph.output_slot, set.inputs[i], mine), ph.threshold, set.masks[i]);
   }
   if (out) {
     for (std::size_t j = 0; j < n_steps; ++j) {

@@ -1,12 +1,12 @@
 #include "cgpip/evolve.hpp"
 
-#include <opencv2/core/utility.hpp>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <opencv2/core/utility.hpp>
 
 namespace cgpip {
 
@@ -14,9 +14,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 std::uint64_t island_seed(std::uint64_t seed, int island) {
   Rng r(seed);
@@ -40,10 +38,14 @@ class OpenCvSingleThreaded {
 
 const char* to_string(StopReason r) {
   switch (r) {
-    case StopReason::kMaxEvals: return "max-evals";
-    case StopReason::kTimeBudget: return "time-budget";
-    case StopReason::kTargetFitness: return "target-fitness";
-    case StopReason::kInterrupted: return "interrupted";
+    case StopReason::kMaxEvals:
+      return "max-evals";
+    case StopReason::kTimeBudget:
+      return "time-budget";
+    case StopReason::kTargetFitness:
+      return "target-fitness";
+    case StopReason::kInterrupted:
+      return "interrupted";
   }
   return "unknown";
 }
@@ -52,12 +54,16 @@ void validate(const EvolveConfig& c) {
   if (c.nodes < 1 || c.nodes > 10000) throw InputError("--nodes must be in [1, 10000]");
   if (c.islands < 1 || c.islands > 1024) throw InputError("--islands must be in [1, 1024]");
   if (c.offspring < 1 || c.offspring > 1024) throw InputError("--offspring must be in [1, 1024]");
-  if (!(c.mutation_rate > 0.0 && c.mutation_rate <= 1.0)) throw InputError("--mutation-rate must be in (0, 1]");
-  if (c.sync_interval < 1 || c.sync_interval > 1000000) throw InputError("--sync-interval must be at least 1");
+  if (!(c.mutation_rate > 0.0 && c.mutation_rate <= 1.0))
+    throw InputError("--mutation-rate must be in (0, 1]");
+  if (c.sync_interval < 1 || c.sync_interval > 1000000)
+    throw InputError("--sync-interval must be at least 1");
   if (c.threads < 0 || c.threads > 1024) throw InputError("--threads must be in [0, 1024]");
   if (c.max_evals < -1) throw InputError("--max-evals must not be negative");
-  if (!(c.time_budget >= 0.0) || !std::isfinite(c.time_budget)) throw InputError("--time-budget must be a non-negative number of seconds");
-  if (!(c.target_fitness >= 0.0 && c.target_fitness <= 1.0)) throw InputError("--target-fitness must be in [0, 1]");
+  if (!(c.time_budget >= 0.0) || !std::isfinite(c.time_budget))
+    throw InputError("--time-budget must be a non-negative number of seconds");
+  if (!(c.target_fitness >= 0.0 && c.target_fitness <= 1.0))
+    throw InputError("--target-fitness must be in [0, 1]");
 }
 
 Evolution::Evolution(const TrainingSet& set, EvolveConfig config) : set_(set), config_(config) {
@@ -102,7 +108,9 @@ bool Evolution::better_or_equal(const Evaluation& a, const Evaluation& b) const 
 int Evolution::best_island() const {
   int best = 0;
   for (int i = 1; i < config_.islands; ++i) {
-    if (better(islands_[static_cast<std::size_t>(i)].parent.eval, islands_[static_cast<std::size_t>(best)].parent.eval)) best = i;
+    if (better(islands_[static_cast<std::size_t>(i)].parent.eval,
+               islands_[static_cast<std::size_t>(best)].parent.eval))
+      best = i;
   }
   return best;
 }
@@ -110,7 +118,8 @@ int Evolution::best_island() const {
 int Evolution::offspring_allowed(int island_index, std::int64_t generation_offset) const {
   if (config_.max_evals < 0) return config_.offspring;
   const std::int64_t per_generation = static_cast<std::int64_t>(config_.islands) * config_.offspring;
-  const std::int64_t remaining = config_.max_evals - (epoch_start_evaluations_ + generation_offset * per_generation) -
+  const std::int64_t remaining = config_.max_evals -
+                                 (epoch_start_evaluations_ + generation_offset * per_generation) -
                                  static_cast<std::int64_t>(island_index) * config_.offspring;
   return static_cast<int>(std::clamp<std::int64_t>(remaining, 0, config_.offspring));
 }
@@ -190,10 +199,22 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
 
   StopReason reason;
   for (;;) {
-    if (interrupt && interrupt->load()) { reason = StopReason::kInterrupted; break; }
-    if (best_.eval.fitness <= config_.target_fitness) { reason = StopReason::kTargetFitness; break; }
-    if (config_.max_evals >= 0 && stats_.evaluations >= config_.max_evals) { reason = StopReason::kMaxEvals; break; }
-    if (config_.time_budget > 0 && elapsed() >= config_.time_budget) { reason = StopReason::kTimeBudget; break; }
+    if (interrupt && interrupt->load()) {
+      reason = StopReason::kInterrupted;
+      break;
+    }
+    if (best_.eval.fitness <= config_.target_fitness) {
+      reason = StopReason::kTargetFitness;
+      break;
+    }
+    if (config_.max_evals >= 0 && stats_.evaluations >= config_.max_evals) {
+      reason = StopReason::kMaxEvals;
+      break;
+    }
+    if (config_.time_budget > 0 && elapsed() >= config_.time_budget) {
+      reason = StopReason::kTimeBudget;
+      break;
+    }
 
     epoch_start_evaluations_ = stats_.evaluations;
     for (auto& island : islands_) island.counts = EvolveStats{};
@@ -209,7 +230,8 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
       tbb::parallel_for(
           0, config_.islands,
           [&](int i) {
-            run_island_generations(islands_[static_cast<std::size_t>(i)], i, config_.sync_interval, should_stop);
+            run_island_generations(islands_[static_cast<std::size_t>(i)], i, config_.sync_interval,
+                                   should_stop);
           },
           tbb::simple_partitioner());
     });

@@ -13,9 +13,12 @@ std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t size) {
 
 nlohmann::json config_json(const EvolveConfig& c) {
   // Only what shapes the search; the stop conditions and threads may change on resume.
-  return {{"nodes", c.nodes},           {"islands", c.islands},
-          {"offspring", c.offspring},   {"mutation_rate", c.mutation_rate},
-          {"sync_interval", c.sync_interval}, {"seed", c.seed},
+  return {{"nodes", c.nodes},
+          {"islands", c.islands},
+          {"offspring", c.offspring},
+          {"mutation_rate", c.mutation_rate},
+          {"sync_interval", c.sync_interval},
+          {"seed", c.seed},
           {"parsimony", c.parsimony}};
 }
 
@@ -36,8 +39,8 @@ nlohmann::json Evolution::checkpoint() const {
   nlohmann::json islands = nlohmann::json::array();
   for (const auto& island : islands_) {
     const auto& s = island.rng.state();
-    islands.push_back({{"genome", genome_to_json(island.parent.genome, {})},
-                       {"rng", {s[0], s[1], s[2], s[3]}}});
+    islands.push_back(
+        {{"genome", genome_to_json(island.parent.genome, {})}, {"rng", {s[0], s[1], s[2], s[3]}}});
   }
   return {{"format", "cgpip-checkpoint"},
           {"version", 1},
@@ -56,11 +59,13 @@ nlohmann::json Evolution::checkpoint() const {
 
 void Evolution::restore(const nlohmann::json& j, const std::string& origin) {
   try {
-    if (!j.is_object() || j.value("format", std::string()) != "cgpip-checkpoint" || j.value("version", 0) != 1) {
+    if (!j.is_object() || j.value("format", std::string()) != "cgpip-checkpoint" ||
+        j.value("version", 0) != 1) {
       throw InputError(origin + ": not a cgpip checkpoint (format \"cgpip-checkpoint\", version 1)");
     }
     if (j.at("config") != config_json(config_)) {
-      throw InputError(origin + ": the checkpoint was made with other search settings (" + j.at("config").dump() +
+      throw InputError(origin + ": the checkpoint was made with other search settings (" +
+                       j.at("config").dump() +
                        "); give the same --nodes, --islands, --offspring, --mutation-rate, --sync-interval, "
                        "--seed and --parsimony");
     }
@@ -68,12 +73,14 @@ void Evolution::restore(const nlohmann::json& j, const std::string& origin) {
       throw InputError(origin + ": the checkpoint was made on other training images or settings");
     }
     const auto& jislands = j.at("islands");
-    if (!jislands.is_array() || jislands.size() != islands_.size()) throw InputError(origin + ": wrong number of islands");
+    if (!jislands.is_array() || jislands.size() != islands_.size())
+      throw InputError(origin + ": wrong number of islands");
     EvalCounters counters;
     for (std::size_t i = 0; i < islands_.size(); ++i) {
       const auto& ji = jislands[i];
       Genome g = genome_from_json(ji.at("genome"), origin + ": island " + std::to_string(i)).genome;
-      if (static_cast<int>(g.nodes.size()) != config_.nodes) throw InputError(origin + ": genome size differs from --nodes");
+      if (static_cast<int>(g.nodes.size()) != config_.nodes)
+        throw InputError(origin + ": genome size differs from --nodes");
       std::array<std::uint64_t, 4> state{};
       for (std::size_t k = 0; k < 4; ++k) state[k] = ji.at("rng").at(k).get<std::uint64_t>();
       islands_[i].rng.set_state(state);

@@ -38,8 +38,7 @@ Counts count_thresholded(const cv::Mat& values, float threshold, const cv::Mat& 
 }
 
 Counts count_binary(const cv::Mat& prediction8, const cv::Mat& mask8) {
-  CV_Assert(prediction8.type() == CV_8UC1 && mask8.type() == CV_8UC1 &&
-            prediction8.size() == mask8.size());
+  CV_Assert(prediction8.type() == CV_8UC1 && mask8.type() == CV_8UC1 && prediction8.size() == mask8.size());
   Counts c;
   for (int y = 0; y < mask8.rows; ++y) {
     const unsigned char* p = prediction8.ptr<unsigned char>(y);

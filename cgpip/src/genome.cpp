@@ -1,14 +1,13 @@
 #include "cgpip/genome.hpp"
 
-#include "cgpip/dataset.hpp"
-#include "cgpip/rng.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cgpip/dataset.hpp"
+#include "cgpip/rng.hpp"
 
 namespace cgpip {
 
@@ -26,27 +25,41 @@ void redraw_gene(Genome& g, int gene, Rng& rng) {
   }
   if (gene == n * kGenesPerNode + 1) {
     // Half of the time a small step, so a good threshold can be fine-tuned.
-    const double t = rng.uniform01() < 0.5 ? rng.uniform(kThresholdMin, kThresholdMax)
-                                           : g.threshold + 8.0 * rng.normal();
+    const double t =
+        rng.uniform01() < 0.5 ? rng.uniform(kThresholdMin, kThresholdMax) : g.threshold + 8.0 * rng.normal();
     g.threshold = static_cast<float>(std::clamp(t, double{kThresholdMin}, double{kThresholdMax}));
     return;
   }
   const int i = gene / kGenesPerNode;
   NodeGenes& node = g.nodes[static_cast<std::size_t>(i)];
   switch (gene % kGenesPerNode) {
-    case 0: node.function = rng.uniform_int(0, function_count() - 1); break;
-    case 1: node.in0 = rng.uniform_int(0, kNumChannels + i - 1); break;
-    case 2: node.in1 = rng.uniform_int(0, kNumChannels + i - 1); break;
+    case 0:
+      node.function = rng.uniform_int(0, function_count() - 1);
+      break;
+    case 1:
+      node.in0 = rng.uniform_int(0, kNumChannels + i - 1);
+      break;
+    case 2:
+      node.in1 = rng.uniform_int(0, kNumChannels + i - 1);
+      break;
     case 3: {
-      const double p = rng.uniform01() < 0.5 ? rng.uniform(kP0Min, kP0Max)
-                                             : node.params.p0 + 16.0 * rng.normal();
+      const double p =
+          rng.uniform01() < 0.5 ? rng.uniform(kP0Min, kP0Max) : node.params.p0 + 16.0 * rng.normal();
       node.params.p0 = static_cast<float>(std::clamp(p, double{kP0Min}, double{kP0Max}));
       break;
     }
-    case 4: node.params.p1 = rng.uniform_int(kP12Min, kP12Max); break;
-    case 5: node.params.p2 = rng.uniform_int(kP12Min, kP12Max); break;
-    case 6: node.params.gabor_freq = rng.uniform_int(kGaborFreqMin, kGaborFreqMax); break;
-    default: node.params.gabor_orient = rng.uniform_int(kGaborOrientMin, kGaborOrientMax); break;
+    case 4:
+      node.params.p1 = rng.uniform_int(kP12Min, kP12Max);
+      break;
+    case 5:
+      node.params.p2 = rng.uniform_int(kP12Min, kP12Max);
+      break;
+    case 6:
+      node.params.gabor_freq = rng.uniform_int(kGaborFreqMin, kGaborFreqMax);
+      break;
+    default:
+      node.params.gabor_orient = rng.uniform_int(kGaborOrientMin, kGaborOrientMax);
+      break;
   }
 }
 
@@ -100,16 +113,23 @@ void validate(const Genome& g, const std::string& origin) {
   for (int i = 0; i < n; ++i) {
     const NodeGenes& node = g.nodes[static_cast<std::size_t>(i)];
     const Params& p = node.params;
-    if (node.function < 0 || node.function >= function_count()) gene_error(origin, i, "function index out of range");
-    if (node.in0 < 0 || node.in0 >= kNumChannels + i) gene_error(origin, i, "connection 0 out of range [0, " + std::to_string(kNumChannels + i - 1) + "]");
-    if (node.in1 < 0 || node.in1 >= kNumChannels + i) gene_error(origin, i, "connection 1 out of range [0, " + std::to_string(kNumChannels + i - 1) + "]");
-    if (!std::isfinite(p.p0) || p.p0 < kP0Min || p.p0 > kP0Max) gene_error(origin, i, "p0 out of range [-255, 255]");
+    if (node.function < 0 || node.function >= function_count())
+      gene_error(origin, i, "function index out of range");
+    if (node.in0 < 0 || node.in0 >= kNumChannels + i)
+      gene_error(origin, i, "connection 0 out of range [0, " + std::to_string(kNumChannels + i - 1) + "]");
+    if (node.in1 < 0 || node.in1 >= kNumChannels + i)
+      gene_error(origin, i, "connection 1 out of range [0, " + std::to_string(kNumChannels + i - 1) + "]");
+    if (!std::isfinite(p.p0) || p.p0 < kP0Min || p.p0 > kP0Max)
+      gene_error(origin, i, "p0 out of range [-255, 255]");
     if (p.p1 < kP12Min || p.p1 > kP12Max) gene_error(origin, i, "p1 out of range [-16, 16]");
     if (p.p2 < kP12Min || p.p2 > kP12Max) gene_error(origin, i, "p2 out of range [-16, 16]");
-    if (p.gabor_freq < kGaborFreqMin || p.gabor_freq > kGaborFreqMax) gene_error(origin, i, "gabor_frequency out of range [0, 16]");
-    if (p.gabor_orient < kGaborOrientMin || p.gabor_orient > kGaborOrientMax) gene_error(origin, i, "gabor_orientation out of range [-8, 8]");
+    if (p.gabor_freq < kGaborFreqMin || p.gabor_freq > kGaborFreqMax)
+      gene_error(origin, i, "gabor_frequency out of range [0, 16]");
+    if (p.gabor_orient < kGaborOrientMin || p.gabor_orient > kGaborOrientMax)
+      gene_error(origin, i, "gabor_orientation out of range [-8, 8]");
   }
-  if (g.output < 0 || g.output >= n) throw InputError(origin + ": output gene out of range [0, " + std::to_string(n - 1) + "]");
+  if (g.output < 0 || g.output >= n)
+    throw InputError(origin + ": output gene out of range [0, " + std::to_string(n - 1) + "]");
   if (!std::isfinite(g.threshold) || g.threshold < kThresholdMin || g.threshold > kThresholdMax) {
     throw InputError(origin + ": threshold out of range [0, 255]");
   }
@@ -148,14 +168,20 @@ Phenotype decode(const Genome& g) {
     s.function = node.function;
     s.params = used_params(spec, node.params);
     switch (spec.input_move) {
-      case InputMove::kNext: pointer = (pointer + 1) % kNumChannels; break;
-      case InputMove::kPrevious: pointer = (pointer + kNumChannels - 1) % kNumChannels; break;
+      case InputMove::kNext:
+        pointer = (pointer + 1) % kNumChannels;
+        break;
+      case InputMove::kPrevious:
+        pointer = (pointer + kNumChannels - 1) % kNumChannels;
+        break;
       case InputMove::kSkip: {
-        const int jump = static_cast<int>(std::fmod(std::trunc(static_cast<double>(node.params.p0)), kNumChannels));
+        const int jump =
+            static_cast<int>(std::fmod(std::trunc(static_cast<double>(node.params.p0)), kNumChannels));
         pointer = ((pointer + jump) % kNumChannels + kNumChannels) % kNumChannels;
         break;
       }
-      case InputMove::kNone: break;
+      case InputMove::kNone:
+        break;
     }
     if (spec.input_move != InputMove::kNone) {
       // An input node is its channel: same key, so its image is shared with direct reads.
@@ -246,8 +272,10 @@ T field(const nlohmann::json& j, const char* key, const std::string& where) {
 
 LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin) {
   if (!j.is_object()) throw InputError(origin + ": a genome must be a JSON object");
-  if (j.value("format", std::string()) != "cgpip-genome") throw InputError(origin + ": 'format' must be \"cgpip-genome\"");
-  if (field<int>(j, "version", origin) != 1) throw InputError(origin + ": unsupported genome 'version' (this tool reads version 1)");
+  if (j.value("format", std::string()) != "cgpip-genome")
+    throw InputError(origin + ": 'format' must be \"cgpip-genome\"");
+  if (field<int>(j, "version", origin) != 1)
+    throw InputError(origin + ": unsupported genome 'version' (this tool reads version 1)");
   if (!j.contains("nodes") || !j["nodes"].is_array()) throw InputError(origin + ": 'nodes' must be an array");
   LoadedGenome out;
   int index = 0;
@@ -258,12 +286,13 @@ LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin
     const std::string name = field<std::string>(jn, "function", where);
     node.function = function_index(name);
     if (node.function < 0) throw InputError(where + ": unknown function '" + name + "'");
-    if (!jn.contains("in") || !jn["in"].is_array() || jn["in"].size() != 2 || !jn["in"][0].is_number_integer() ||
-        !jn["in"][1].is_number_integer()) {
+    if (!jn.contains("in") || !jn["in"].is_array() || jn["in"].size() != 2 ||
+        !jn["in"][0].is_number_integer() || !jn["in"][1].is_number_integer()) {
       throw InputError(where + ": 'in' must be an array of two integers");
     }
     const auto in0 = jn["in"][0].get<std::int64_t>(), in1 = jn["in"][1].get<std::int64_t>();
-    if (in0 < 0 || in0 > 1'000'000 || in1 < 0 || in1 > 1'000'000) throw InputError(where + ": connection out of range");
+    if (in0 < 0 || in0 > 1'000'000 || in1 < 0 || in1 > 1'000'000)
+      throw InputError(where + ": connection out of range");
     node.in0 = static_cast<int>(in0);
     node.in1 = static_cast<int>(in1);
     const double p0 = field<double>(jn, "p0", where);
@@ -278,7 +307,8 @@ LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin
   }
   out.genome.output = field<int>(j, "output", origin);
   const double threshold = field<double>(j, "threshold", origin);
-  if (!(threshold >= kThresholdMin && threshold <= kThresholdMax)) throw InputError(origin + ": threshold out of range [0, 255]");
+  if (!(threshold >= kThresholdMin && threshold <= kThresholdMax))
+    throw InputError(origin + ": threshold out of range [0, 255]");
   out.genome.threshold = static_cast<float>(threshold);
   validate(out.genome, origin);
   out.max_side = j.contains("max_side") ? field<int>(j, "max_side", origin) : 0;

@@ -110,8 +110,9 @@ std::string provenance_comment(const cgpip::LoadedGenome& genome, const nlohmann
   if (doc.contains("generator")) {
     const auto& g = doc["generator"];
     const bool named = g.is_object() && g.contains("tool") && g["tool"].is_string();
-    c << " by " << comment_text(named ? g["tool"].get<std::string>() + " " + g.value("version", std::string())
-                                      : g.dump());
+    c << " by "
+      << comment_text(named ? g["tool"].get<std::string>() + " " + g.value("version", std::string())
+                            : g.dump());
   }
   c << ".\n";
   if (doc.contains("pruned") && doc["pruned"].is_object()) {

@@ -1,8 +1,7 @@
 #include "icv/blobs.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 namespace icv {

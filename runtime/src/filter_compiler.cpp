@@ -1,21 +1,19 @@
 // Emitted filter sources compiled into plugins with the system compiler, cached by content hash.
-#include <cgpip/dataset.hpp>
-#include <cgpip/version.hpp>
-
-#include <nlohmann/json.hpp>
-
-#include <array>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <regex>
-#include <set>
-#include <sstream>
-
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <array>
+#include <cgpip/dataset.hpp>
+#include <cgpip/version.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
 
 #include "icv/filters.hpp"
 
@@ -71,17 +69,19 @@ void collect_sources(const fs::path& file, std::set<fs::path>& seen, std::vector
 }
 
 std::string filter_class(const fs::path& cpp, const std::vector<std::string>& texts) {
-  static const std::regex derived(R"((?:class|struct)\s+(\w+)\s*(?:final\s*)?:\s*(?:public\s+)?(?:::)?icv::icFilter\b)");
+  static const std::regex derived(
+      R"((?:class|struct)\s+(\w+)\s*(?:final\s*)?:\s*(?:public\s+)?(?:::)?icv::icFilter\b)");
   static const std::regex defined(R"((\w+)::runFilter\s*\()");
   std::set<std::string> names;
   for (const std::string& text : texts) {
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), derived); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), derived); it != std::sregex_iterator();
+         ++it) {
       names.insert((*it)[1].str());
     }
   }
   if (names.empty()) {
-    for (auto it = std::sregex_iterator(texts[0].begin(), texts[0].end(), defined); it != std::sregex_iterator();
-         ++it) {
+    for (auto it = std::sregex_iterator(texts[0].begin(), texts[0].end(), defined);
+         it != std::sregex_iterator(); ++it) {
       if ((*it)[1].str() != "icFilter") names.insert((*it)[1].str());
     }
   }
@@ -162,7 +162,8 @@ std::string diagnostics(const std::string& log) {
     }
   }
   if (out.empty()) {
-    for (std::size_t i = lines.size() > 12 ? lines.size() - 12 : 0; i < lines.size(); ++i) out += "  " + lines[i] + "\n";
+    for (std::size_t i = lines.size() > 12 ? lines.size() - 12 : 0; i < lines.size(); ++i)
+      out += "  " + lines[i] + "\n";
   }
   if (!out.empty() && out.back() == '\n') out.pop_back();
   return out;
@@ -172,8 +173,10 @@ std::string diagnostics(const std::string& log) {
 
 fs::path default_cache_dir() {
   if (const char* dir = std::getenv("ICV_CACHE_DIR"); dir && *dir) return dir;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return fs::path(xdg) / "icvision" / "filters";
-  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".cache" / "icvision" / "filters";
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+    return fs::path(xdg) / "icvision" / "filters";
+  if (const char* home = std::getenv("HOME"); home && *home)
+    return fs::path(home) / ".cache" / "icvision" / "filters";
   return fs::temp_directory_path() / "icvision-filters";
 }
 
@@ -187,12 +190,14 @@ fs::path compile_filter(const fs::path& cpp_file, const CompileOptions& options)
   if (!options.cxx.empty()) toolchain.cxx = options.cxx;
 
   const fs::path source = fs::absolute(cpp_file).lexically_normal();
-  const std::string glue = "// Plugin glue written by icvision " + std::string(cgpip::kVersion) + " for " +
-                           source.string() + "\n#include \"" + source.string() +
-                           "\"\n#include <icv/filter_plugin.hpp>\nICV_FILTER_PLUGIN(" + class_name + ")\n";
+  const auto glue_for = [&](const std::string& path) {
+    return "// Plugin glue written by icvision " + std::string(cgpip::kVersion) + "\n#include \"" + path +
+           "\"\n#include <icv/filter_plugin.hpp>\nICV_FILTER_PLUGIN(" + class_name + ")\n";
+  };
+  const std::string glue = glue_for(source.string());
   ContentHash hash;
   for (const auto& text : texts) hash.add(text);
-  hash.add(glue.substr(glue.find('\n')));  // the glue minus the source's path: moving a file keeps its plugin
+  hash.add(glue_for("SOURCE"));  // not the source's path: a moved file keeps its plugin
   hash.add(toolchain.text);
   hash.add(toolchain.cxx);
   hash.add(cgpip::kVersion);
@@ -205,7 +210,8 @@ fs::path compile_filter(const fs::path& cpp_file, const CompileOptions& options)
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw cgpip::InputError(dir.string() + ": cannot create the filter cache folder");
+  if (!fs::is_directory(dir))
+    throw cgpip::InputError(dir.string() + ": cannot create the filter cache folder");
 
   // Glue, log and output are unique to this process, so that parallel runs never clash; the
   // rename publishes the finished plugin atomically.
@@ -218,7 +224,8 @@ fs::path compile_filter(const fs::path& cpp_file, const CompileOptions& options)
   for (const auto& inc : toolchain.include_dirs) argv.push_back("-I" + inc);
   argv.insert(argv.end(), {glue_file.string(), "-o", temp_plugin.string()});
   argv.insert(argv.end(), toolchain.link.begin(), toolchain.link.end());
-  if (options.log) options.log("compiling " + cpp_file.string() + " (class " + class_name + ") with " + toolchain.cxx);
+  if (options.log)
+    options.log("compiling " + cpp_file.string() + " (class " + class_name + ") with " + toolchain.cxx);
   const int status = run_compiler(argv, log_file);
   const std::string log = fs::exists(log_file) ? read_text(log_file) : "";
   fs::remove(glue_file, ec);
@@ -230,7 +237,8 @@ fs::path compile_filter(const fs::path& cpp_file, const CompileOptions& options)
                             std::to_string(status) + "):\n" + diagnostics(log));
   }
   fs::rename(temp_plugin, plugin, ec);
-  if (ec) throw cgpip::InputError(plugin.string() + ": cannot write into the filter cache (" + ec.message() + ")");
+  if (ec)
+    throw cgpip::InputError(plugin.string() + ": cannot write into the filter cache (" + ec.message() + ")");
   return plugin;
 }
 

@@ -1,13 +1,12 @@
 // Genome and plugin filters, and "NAME=PATH" loading.
 #include "icv/filters.hpp"
 
+#include <dlfcn.h>
+
 #include <cgpip/dataset.hpp>
 #include <cgpip/evaluate.hpp>
 #include <cgpip/version.hpp>
-
 #include <opencv2/imgproc.hpp>
-
-#include <dlfcn.h>
 
 #include "icv/filter_plugin.hpp"
 
@@ -85,7 +84,8 @@ std::unique_ptr<Filter> load_plugin(const fs::path& so_file, const std::string& 
   using Entry = const FilterPluginV1* (*)();
   void* symbol = ::dlsym(library.get(), "icv_filter_plugin_v1");
   if (!symbol) {
-    throw cgpip::InputError(name + ": not an icvision filter plugin (no icv_filter_plugin_v1; add "
+    throw cgpip::InputError(name +
+                            ": not an icvision filter plugin (no icv_filter_plugin_v1; add "
                             "ICV_FILTER_PLUGIN(YourFilter) to its source)");
   }
   const FilterPluginV1* descriptor = reinterpret_cast<Entry>(symbol)();

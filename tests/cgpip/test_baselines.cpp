@@ -24,8 +24,7 @@ cgpip::LabelledImage square_image(int offset) {
   return li;
 }
 
-std::vector<cgpip::LabelledImage> load_object(const std::filesystem::path& root,
-                                              const std::string& object,
+std::vector<cgpip::LabelledImage> load_object(const std::filesystem::path& root, const std::string& object,
                                               const std::vector<std::string>& frames) {
   std::vector<cgpip::PairPath> pairs;
   for (const auto& f : frames) {
@@ -98,8 +97,8 @@ TEST(Baselines, ForestBeatsOtsuOnGelatinBox) {
   const auto root = index.parent_path();
   const auto train = load_object(root, "gl_gelatin_box", {"00017.png", "00007.png"});
   const auto test = load_object(root, "gl_gelatin_box",
-                                {"00016.png", "00006.png", "00011.png", "00008.png", "00002.png",
-                                 "00000.png", "00001.png", "00005.png"});
+                                {"00016.png", "00006.png", "00011.png", "00008.png", "00002.png", "00000.png",
+                                 "00001.png", "00005.png"});
   cgpip::BaselineOptions options;  // smaller forest: keeps the test around a second
   options.forest.trees = 20;
   options.forest.samples_per_class = 3000;

@@ -1,9 +1,9 @@
-#include "cgpip/evolve.hpp"
-
-#include "test_support.hpp"
-
 #include <gtest/gtest.h>
+
 #include <opencv2/imgproc.hpp>
+
+#include "cgpip/evolve.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -21,7 +21,8 @@ std::vector<cgpip::LabelledImage> synthetic_pairs(int count) {
     cv::rectangle(mask, box, cv::Scalar(255), cv::FILLED);
     cv::rectangle(image, cv::Rect(40 - 8 * i, 30, 12, 10), cv::Scalar(150, 150, 150), cv::FILLED);
     for (int k = 0; k < 6; ++k) {
-      cv::circle(image, cv::Point(rng.uniform(0, 64), rng.uniform(0, 48)), 1, cv::Scalar(50, 50, 190), cv::FILLED);
+      cv::circle(image, cv::Point(rng.uniform(0, 64), rng.uniform(0, 48)), 1, cv::Scalar(50, 50, 190),
+                 cv::FILLED);
     }
     for (int x = 0; x < image.cols; ++x) {
       image.col(x) += cv::Scalar::all(x);  // light from the right

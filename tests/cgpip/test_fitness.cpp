@@ -1,8 +1,8 @@
-#include "cgpip/fitness.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "cgpip/fitness.hpp"
 
 namespace {
 

@@ -1,9 +1,10 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
 #include "cgpip/dataset.hpp"
 #include "cgpip/genome.hpp"
 #include "cgpip/rng.hpp"
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -81,8 +82,8 @@ TEST(Decode, KeepsActiveNodesAndResolvesTheInputPointer) {
 TEST(Decode, InactiveAndUnreadGenesAreNeutral) {
   Genome a = chain_genome();
   Genome b = a;
-  b.nodes[3].function = fn("GAUSS");            // inactive node
-  b.nodes[2].params.p1 = 5;                     // ADD reads no parameter
+  b.nodes[3].function = fn("GAUSS");  // inactive node
+  b.nodes[2].params.p1 = 5;           // ADD reads no parameter
   b.nodes[2].params.gabor_orient = -3;
   EXPECT_EQ(cgpip::decode(a).key, cgpip::decode(b).key);
   b.threshold = 101.0f;

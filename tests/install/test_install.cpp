@@ -80,10 +80,11 @@ TEST(Install, ExternalProjectBuildsAnEmittedFilter) {
   // (the plugin toolchain file of share/icvision) and gives the same mask.
   std::filesystem::create_directories(dir / "frames");
   std::filesystem::copy_file(dir / "pair.png", dir / "frames/pair.png");
-  ASSERT_EQ(shell(q(bin + "icv-run") + " --filter box=" + q(project + "/BoxFinder.cpp") + " --cache " +
-                      q(dir / "cache") + " --source dir:" + q(dir / "frames") + " --masks " + q(dir / "run_masks"),
-                  dir, log),
-            0)
+  ASSERT_EQ(
+      shell(q(bin + "icv-run") + " --filter box=" + q(project + "/BoxFinder.cpp") + " --cache " +
+                q(dir / "cache") + " --source dir:" + q(dir / "frames") + " --masks " + q(dir / "run_masks"),
+            dir, log),
+      0)
       << log;
   const std::string toolchain = icv_test::slurp(dir / "prefix/share/icvision/plugin-toolchain.json");
   EXPECT_NE(toolchain.find(prefix + "/lib"), std::string::npos) << toolchain;

@@ -50,8 +50,7 @@ std::vector<ObjectSplit> read_splits(const fs::path& index) {
     if (it == header.end()) throw cgpip::InputError("'" + index.string() + "': no column " + name);
     return static_cast<std::size_t>(it - header.begin());
   };
-  const std::size_t c_obj = column("object_dir"), c_frame = column("frame"),
-                    c_frac = column("fg_frac_640");
+  const std::size_t c_obj = column("object_dir"), c_frame = column("frame"), c_frac = column("fg_frac_640");
   std::vector<std::string> order;  // objects in file order
   std::map<std::string, std::vector<Frame>> frames;
   while (std::getline(in, line)) {
@@ -98,8 +97,7 @@ int main(int argc, char** argv) {
   std::string shared, only_object;
   int max_side = 320;
   bool as_json = false;
-  app.add_option("--shared", shared, "The shared/ folder (holds datasets/vosvs-ycb-robot)")
-      ->required();
+  app.add_option("--shared", shared, "The shared/ folder (holds datasets/vosvs-ycb-robot)")->required();
   app.add_option("--object", only_object, "Only this object folder, e.g. gl_gelatin_box");
   app.add_option("--max-side", max_side, "Working scale: longer image side in pixels")
       ->check(CLI::Range(16, 4096));
@@ -115,8 +113,8 @@ int main(int argc, char** argv) {
     std::map<std::string, std::vector<double>> test_mccs;
     std::vector<std::string> names;
     if (!as_json) {
-      std::printf("%-22s %-14s %9s %9s %7s  %s\n", "object", "baseline", "train_mcc", "test_mcc",
-                  "seconds", "learned");
+      std::printf("%-22s %-14s %9s %9s %7s  %s\n", "object", "baseline", "train_mcc", "test_mcc", "seconds",
+                  "learned");
     }
     for (const auto& s : splits) {
       const auto train = cgpip::load_pairs(pairs_for(root, s.object, s.train), max_side);
@@ -137,8 +135,8 @@ int main(int argc, char** argv) {
                                       {"test", counts_json(r.test)},
                                       {"seconds", r.seconds}});
         if (!as_json) {
-          std::printf("%-22s %-14s %9.3f %9.3f %7.2f  %s\n", s.object.c_str(), r.name.c_str(),
-                      r.train_mcc, r.test_mcc, r.seconds, r.detail.c_str());
+          std::printf("%-22s %-14s %9.3f %9.3f %7.2f  %s\n", s.object.c_str(), r.name.c_str(), r.train_mcc,
+                      r.test_mcc, r.seconds, r.detail.c_str());
           std::fflush(stdout);
         }
       }

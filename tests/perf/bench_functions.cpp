@@ -1,10 +1,11 @@
 // Google Benchmark: the cost of every function of the table on one 320x240 frame, one thread.
-#include "cgpip/channels.hpp"
-#include "cgpip/functions.hpp"
-
 #include <benchmark/benchmark.h>
+
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "cgpip/channels.hpp"
+#include "cgpip/functions.hpp"
 
 namespace {
 

@@ -1,13 +1,12 @@
 // cgpip-quality: the quality benchmark. For each dataset manifest, evolve on its training pairs
 // under a time budget and report training MCC and the MCC pooled over its test pairs.
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
 #include "cgpip/evaluate.hpp"
 #include "cgpip/evolve.hpp"
 #include "common/cli.hpp"
-
-#include <nlohmann/json.hpp>
-
-#include <iomanip>
-#include <iostream>
 
 int main(int argc, char** argv) {
   CLI::App app{"Quality benchmark: evolve per dataset, score the held-out test pairs."};
@@ -47,8 +46,10 @@ int main(int argc, char** argv) {
         cgpip::LoadedGenome genome{evolution.best(), max_side, evolution.best_evaluation().fitness,
                                    evolution.best_evaluation().mcc};
         cgpip::Counts train_counts, test_counts;
-        for (const auto& li : train) train_counts += cgpip::count_binary(cgpip::apply_filter(genome, li.image), li.mask);
-        for (const auto& li : test) test_counts += cgpip::count_binary(cgpip::apply_filter(genome, li.image), li.mask);
+        for (const auto& li : train)
+          train_counts += cgpip::count_binary(cgpip::apply_filter(genome, li.image), li.mask);
+        for (const auto& li : test)
+          test_counts += cgpip::count_binary(cgpip::apply_filter(genome, li.image), li.mask);
         const nlohmann::json r = {{"dataset", m.name},
                                   {"seed", seed},
                                   {"train_mcc", cgpip::mcc(train_counts)},
@@ -62,9 +63,10 @@ int main(int argc, char** argv) {
         if (json) {
           std::cout << r.dump() << std::endl;
         } else {
-          std::cout << std::left << std::setw(24) << m.name << " seed " << seed << std::fixed << std::setprecision(3)
-                    << "  train MCC " << r["train_mcc"].get<double>() << "  test MCC " << r["test_mcc"].get<double>()
-                    << "  evals " << r["evaluations"] << "  nodes " << r["active_nodes"] << std::endl;
+          std::cout << std::left << std::setw(24) << m.name << " seed " << seed << std::fixed
+                    << std::setprecision(3) << "  train MCC " << r["train_mcc"].get<double>() << "  test MCC "
+                    << r["test_mcc"].get<double>() << "  evals " << r["evaluations"] << "  nodes "
+                    << r["active_nodes"] << std::endl;
         }
       }
     }

@@ -56,5 +56,5 @@ echo "== icv-run: 4 filters, 640x480 stereo, as fast as possible (2 threads)"
 "$bin/icv-run" "${common[@]}" --detections /dev/null --stats "$out/icv-run-max.json" --quiet
 summary "$out/icv-run-max.json" "as fast as possible"
 echo "== icv-run: 4 filters, 640x480 stereo, paced at 30 frames/s (--realtime)"
-"$bin/icv-run" "${common[@]}" --fps 30 --realtime --detections /dev/null --stats "$out/icv-run-30fps.json" --quiet
+"$bin/icv-run" "${common[@]}" --fps 30 --realtime --detections "$out/icv-run-30fps.jsonl" --stats "$out/icv-run-30fps.json" --quiet
 summary "$out/icv-run-30fps.json" "paced at 30 fps"

@@ -2,9 +2,7 @@
 #pragma once
 
 #include <cgpip/fitness.hpp>
-
 #include <nlohmann/json.hpp>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "tool_runner.hpp"
@@ -21,7 +19,8 @@ inline fs::path evolved_genome(const std::string& name, const std::string& evolv
   const fs::path genome = dir / (name + ".json");
   if (!fs::exists(genome)) {
     icv_test::TempDir scratch;
-    const auto r = icv_test::run_tool("cgpip-evolve", evolve_args + " --quiet --out '" + genome.string() + "'", scratch);
+    const auto r =
+        icv_test::run_tool("cgpip-evolve", evolve_args + " --quiet --out '" + genome.string() + "'", scratch);
     if (r.status != 0) throw std::runtime_error("cgpip-evolve failed: " + r.err);
   }
   return genome;

@@ -1,14 +1,13 @@
 // icv-run's expected failures and its robustness: bad flags and files (exit 2, one line, no
 // output), corrupt and differently-sized frames (skipped and counted), SIGINT (flushed, exit 0).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <csignal>
 #include <fstream>
 #include <thread>
-
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include "run_support.hpp"
 
@@ -51,7 +50,8 @@ TEST(IcvRunErrors, BadFlagsAndFilesGiveOneLineAndExitStatus2AndNoOutput) {
   const std::vector<BadRun> cases = {
       {src + out, "--filter"},
       {ball + out, "no input"},
-      {ball + src + " --left dir:" + q(dir / "frames") + " --right dir:" + q(dir / "frames") + out, "either --source"},
+      {ball + src + " --left dir:" + q(dir / "frames") + " --right dir:" + q(dir / "frames") + out,
+       "either --source"},
       {ball + " --left dir:" + q(dir / "frames") + out, "both --left and --right"},
       {ball + " --source nosuch:thing" + out, "nosuch:thing"},
       {ball + " --source dir:" + q(dir / "missing") + out, "missing"},
@@ -84,8 +84,8 @@ TEST(IcvRunErrors, HelpAndVersion) {
   TempDir dir;
   const auto help = run_tool("icv-run", "--help", dir);
   EXPECT_EQ(help.status, 0);
-  for (const char* flag : {"--filter", "--source", "--left", "--right", "--realtime", "--max-frames", "--detections",
-                           "--overlay", "--record", "--stats", "--min-area"}) {
+  for (const char* flag : {"--filter", "--source", "--left", "--right", "--realtime", "--max-frames",
+                           "--detections", "--overlay", "--record", "--stats", "--min-area"}) {
     EXPECT_NE(help.out.find(flag), std::string::npos) << flag;
   }
   const auto version = run_tool("icv-run", "--version", dir);
@@ -96,16 +96,18 @@ TEST(IcvRunErrors, HelpAndVersion) {
 TEST(IcvRunErrors, CorruptMissingAndResizedFramesAreSkippedAndCounted) {
   TempDir dir;
   write_ball_frames(dir, "frames", 6);
-  std::ofstream(dir / "frames/f001.png", std::ios::trunc);               // zero bytes
+  std::ofstream(dir / "frames/f001.png", std::ios::trunc);                // zero bytes
   std::ofstream(dir / "frames/f002b.png") << "this is not a PNG file\n";  // text with an image name
   {
     const std::string png = icv_test::slurp(dir / "frames/f003.png");
-    std::ofstream(dir / "frames/f003.png", std::ios::trunc | std::ios::binary) << png.substr(0, png.size() / 3);
+    std::ofstream(dir / "frames/f003.png", std::ios::trunc | std::ios::binary)
+        << png.substr(0, png.size() / 3);
   }
   cv::imwrite(dir / "frames/f004b.png", cv::Mat(60, 80, CV_8UC3, cv::Scalar(0, 255, 0)));  // another size
-  const auto r = run_tool("icv-run", "--filter ball=" + q(green_ball(dir).string()) + " --cache " + q(dir / "cache") +
-                                         " --source dir:" + q(dir / "frames") + " --detections " + q(dir / "d.jsonl") +
-                                         " --stats " + q(dir / "stats.json"),
+  const auto r = run_tool("icv-run",
+                          "--filter ball=" + q(green_ball(dir).string()) + " --cache " + q(dir / "cache") +
+                              " --source dir:" + q(dir / "frames") + " --detections " + q(dir / "d.jsonl") +
+                              " --stats " + q(dir / "stats.json"),
                           dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto lines = json_lines(icv_test::slurp(dir / "d.jsonl"));
@@ -141,17 +143,19 @@ TEST(IcvRunErrors, SigintFlushesEverySinkAndExitsZero) {
   TempDir dir;
   write_ball_frames(dir, "frames", 25);
   // Compile first, so that the run starts at once.
-  ASSERT_EQ(run_tool("icv-run", "--filter ball=" + q(green_ball(dir).string()) + " --cache " + q(dir / "cache") +
-                                    " --compile-only",
+  ASSERT_EQ(run_tool("icv-run",
+                     "--filter ball=" + q(green_ball(dir).string()) + " --cache " + q(dir / "cache") +
+                         " --compile-only",
                      dir)
                 .status,
             0);
   // --realtime at 5 frames a second: 25 frames take 5 s; SIGINT comes after about 1.5 s.
-  const pid_t pid = spawn({(icv_test::bin_dir() / "icv-run").string(), "--filter", "ball=" + green_ball(dir).string(),
-                           "--cache", dir / "cache", "--source", "dir:" + (dir / "frames"), "--fps", "5",
-                           "--realtime", "--detections", dir / "d.jsonl", "--stats", dir / "stats.json", "--record",
-                           dir / "rec", "--overlay", dir / "overlay.mp4"},
-                          dir / "err.txt");
+  const pid_t pid =
+      spawn({(icv_test::bin_dir() / "icv-run").string(), "--filter", "ball=" + green_ball(dir).string(),
+             "--cache", dir / "cache", "--source", "dir:" + (dir / "frames"), "--fps", "5", "--realtime",
+             "--detections", dir / "d.jsonl", "--stats", dir / "stats.json", "--record", dir / "rec",
+             "--overlay", dir / "overlay.mp4"},
+            dir / "err.txt");
   ASSERT_GT(pid, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   ASSERT_EQ(::kill(pid, SIGINT), 0);
@@ -165,7 +169,8 @@ TEST(IcvRunErrors, SigintFlushesEverySinkAndExitsZero) {
   const auto stats = nlohmann::json::parse(icv_test::slurp(dir / "stats.json"));
   EXPECT_TRUE(stats["interrupted"].get<bool>());
   EXPECT_EQ(stats["frames"].get<std::size_t>(), lines.size());
-  EXPECT_EQ(icv_test::count_lines(icv_test::slurp(dir / "rec/left/data.log")), static_cast<int>(lines.size()));
+  EXPECT_EQ(icv_test::count_lines(icv_test::slurp(dir / "rec/left/data.log")),
+            static_cast<int>(lines.size()));
   EXPECT_NE(icv_test::slurp(dir / "rec/left/info.log").find("[disconnected]"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "overlay.mp4")) << "the video is finished and renamed";
 }
@@ -173,8 +178,9 @@ TEST(IcvRunErrors, SigintFlushesEverySinkAndExitsZero) {
 TEST(IcvRunErrors, MaxFramesStopsEarly) {
   TempDir dir;
   write_ball_frames(dir, "frames", 10);
-  const auto r = run_tool("icv-run", "--filter ball=" + q(green_ball(dir).string()) + " --cache " + q(dir / "cache") +
-                                         " --source dir:" + q(dir / "frames") + " --max-frames 4 --detections - --quiet",
+  const auto r = run_tool("icv-run",
+                          "--filter ball=" + q(green_ball(dir).string()) + " --cache " + q(dir / "cache") +
+                              " --source dir:" + q(dir / "frames") + " --max-frames 4 --detections - --quiet",
                           dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(json_lines(r.out).size(), 4u);

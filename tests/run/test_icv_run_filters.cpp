@@ -20,10 +20,12 @@ EmittedFilter emitted(const TempDir& dir) {
   icv_test::write_synthetic_pair(dir, "a", 1);
   icv_test::write_synthetic_pair(dir, "b", 7);
   EmittedFilter f;
-  f.genome = evolved_genome("synthetic-box", "--train " + q(dir / "a.png") + ":" + q(dir / "a_mask.png") + " --train " +
-                                                 q(dir / "b.png") + ":" + q(dir / "b_mask.png") +
-                                                 " --max-evals 1500 --seed 3 --threads 2");
-  const auto r = run_tool("cgpip-emit", q(f.genome.string()) + " --name BoxFinder --out " + q(dir / "emitted"), dir);
+  f.genome =
+      evolved_genome("synthetic-box", "--train " + q(dir / "a.png") + ":" + q(dir / "a_mask.png") +
+                                          " --train " + q(dir / "b.png") + ":" + q(dir / "b_mask.png") +
+                                          " --max-evals 1500 --seed 3 --threads 2");
+  const auto r =
+      run_tool("cgpip-emit", q(f.genome.string()) + " --name BoxFinder --out " + q(dir / "emitted"), dir);
   if (r.status != 0) throw std::runtime_error("cgpip-emit failed: " + r.err);
   f.cpp = dir / "emitted/BoxFinder.cpp";
   return f;
@@ -45,28 +47,31 @@ TEST(IcvRunFilters, EmittedCppGenomeAndPluginGiveTheSameMasksAndBlobs) {
   const EmittedFilter f = emitted(dir);
   write_frames(dir, "frames", 12);
   const std::string common = " --source dir:" + q(dir / "frames") + " --cache " + q(dir / "cache");
-  const auto genome = run_tool("icv-run", "--filter box=" + q(f.genome.string()) + common + " --masks " +
-                                              q(dir / "m_genome") + " --detections - --quiet",
+  const auto genome = run_tool("icv-run",
+                               "--filter box=" + q(f.genome.string()) + common + " --masks " +
+                                   q(dir / "m_genome") + " --detections - --quiet",
                                dir);
   ASSERT_EQ(genome.status, 0) << genome.err;
-  const auto cpp = run_tool("icv-run", "--filter box=" + q(f.cpp.string()) + common + " --masks " + q(dir / "m_cpp") +
-                                           " --detections - --verbose",
+  const auto cpp = run_tool("icv-run",
+                            "--filter box=" + q(f.cpp.string()) + common + " --masks " + q(dir / "m_cpp") +
+                                " --detections - --verbose",
                             dir);
   ASSERT_EQ(cpp.status, 0) << cpp.err;
   EXPECT_NE(cpp.err.find("compiling"), std::string::npos) << cpp.err;
   // The compiled plugin, named by --compile-only, loads as a .so.
-  const auto compiled = run_tool("icv-run", "--filter box=" + q(f.cpp.string()) + " --cache " + q(dir / "cache") +
-                                                " --compile-only --verbose",
-                                 dir);
+  const auto compiled = run_tool(
+      "icv-run",
+      "--filter box=" + q(f.cpp.string()) + " --cache " + q(dir / "cache") + " --compile-only --verbose",
+      dir);
   ASSERT_EQ(compiled.status, 0) << compiled.err;
   EXPECT_NE(compiled.err.find("cached"), std::string::npos) << "an unchanged source is not compiled again";
   EXPECT_EQ(compiled.err.find("compiling"), std::string::npos) << compiled.err;
   ASSERT_EQ(compiled.out.rfind("box ", 0), 0u) << compiled.out;
   const std::string so = compiled.out.substr(4, compiled.out.size() - 5);
   EXPECT_TRUE(fs::is_regular_file(so)) << so;
-  const auto plugin = run_tool("icv-run", "--filter box=" + q(so) + common + " --masks " + q(dir / "m_so") +
-                                              " --detections - --quiet",
-                               dir);
+  const auto plugin = run_tool(
+      "icv-run", "--filter box=" + q(so) + common + " --masks " + q(dir / "m_so") + " --detections - --quiet",
+      dir);
   ASSERT_EQ(plugin.status, 0) << plugin.err;
 
   const auto a = json_lines(genome.out), b = json_lines(cpp.out), c = json_lines(plugin.out);
@@ -94,8 +99,9 @@ TEST(IcvRunFilters, SeveralFiltersRunOnEveryFrame) {
   const EmittedFilter f = emitted(dir);
   write_frames(dir, "frames", 4);
   // A hand-written filter: red above 200 is exactly the box (the noise stays below 140).
-  std::ofstream(dir / "RedBox.cpp") << "#include <icv/icimage.hpp>\nstruct RedBox : icv::icFilter {\n"
-                                       "  icv::icImage runFilter() override { return InputImages[Red].threshold(200.0f); }\n};\n";
+  std::ofstream(dir / "RedBox.cpp")
+      << "#include <icv/icimage.hpp>\nstruct RedBox : icv::icFilter {\n"
+         "  icv::icImage runFilter() override { return InputImages[Red].threshold(200.0f); }\n};\n";
   const auto r = run_tool("icv-run",
                           "--filter box=" + q(f.genome.string()) + " --filter box_cpp=" + q(f.cpp.string()) +
                               " --filter red=" + q(dir / "RedBox.cpp") + " --cache " + q(dir / "cache") +
@@ -121,11 +127,14 @@ TEST(IcvRunFilters, SeveralFiltersRunOnEveryFrame) {
 
 TEST(IcvRunFilters, CompilerErrorsNameTheFileAndShowTheSourceLine) {
   TempDir dir;
-  std::ofstream(dir / "Broken.cpp") << "#include <icv/icimage.hpp>\n\nstruct Broken : icv::icFilter {\n"
-                                       "  icv::icImage runFilter() override { return InputImages[Green].nosuchMethod(1); }\n};\n";
-  const auto r = run_tool("icv-run", "--filter broken=" + q(dir / "Broken.cpp") + " --cache " + q(dir / "cache") +
-                                         " --source dir:" + q(dir.path().string()) + " --detections " + q(dir / "d.jsonl"),
-                          dir);
+  std::ofstream(dir / "Broken.cpp")
+      << "#include <icv/icimage.hpp>\n\nstruct Broken : icv::icFilter {\n"
+         "  icv::icImage runFilter() override { return InputImages[Green].nosuchMethod(1); }\n};\n";
+  const auto r =
+      run_tool("icv-run",
+               "--filter broken=" + q(dir / "Broken.cpp") + " --cache " + q(dir / "cache") +
+                   " --source dir:" + q(dir.path().string()) + " --detections " + q(dir / "d.jsonl"),
+               dir);
   EXPECT_EQ(r.status, 2) << r.err;
   const std::string first_line = r.err.substr(0, r.err.find('\n'));
   EXPECT_NE(first_line.find("Broken.cpp"), std::string::npos) << r.err;
@@ -140,12 +149,14 @@ TEST(IcvRunFilters, CompilerErrorsNameTheFileAndShowTheSourceLine) {
 TEST(IcvRunFilters, SourcesWithoutAFilterClassOrWithTwoAreRejected) {
   TempDir dir;
   std::ofstream(dir / "None.cpp") << "int f() { return 1; }\n";
-  std::ofstream(dir / "Two.cpp") << "#include <icv/icimage.hpp>\nstruct A : icv::icFilter { icv::icImage runFilter() "
-                                    "override { return InputImages[0]; } };\nstruct B : public icv::icFilter { "
-                                    "icv::icImage runFilter() override { return InputImages[1]; } };\n";
+  std::ofstream(dir / "Two.cpp")
+      << "#include <icv/icimage.hpp>\nstruct A : icv::icFilter { icv::icImage runFilter() "
+         "override { return InputImages[0]; } };\nstruct B : public icv::icFilter { "
+         "icv::icImage runFilter() override { return InputImages[1]; } };\n";
   for (const char* file : {"None.cpp", "Two.cpp"}) {
-    const auto r = run_tool("icv-run", std::string("--filter x=") + q(dir / file) + " --cache " + q(dir / "cache") +
-                                           " --source dir:" + q(dir.path().string()),
+    const auto r = run_tool("icv-run",
+                            std::string("--filter x=") + q(dir / file) + " --cache " + q(dir / "cache") +
+                                " --source dir:" + q(dir.path().string()),
                             dir);
     EXPECT_EQ(r.status, 2) << file << r.err;
     EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
@@ -158,7 +169,8 @@ TEST(IcvRunFilters, ASharedLibraryThatIsNoPluginIsRejected) {
   const fs::path libm = "/lib/x86_64-linux-gnu/libm.so.6";
   if (!fs::exists(libm)) GTEST_SKIP() << "no " << libm;
   fs::copy_file(libm, dir / "libm.so");
-  const auto r = run_tool("icv-run", "--filter x=" + q(dir / "libm.so") + " --source dir:" + q(dir.path().string()), dir);
+  const auto r = run_tool(
+      "icv-run", "--filter x=" + q(dir / "libm.so") + " --source dir:" + q(dir.path().string()), dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("not an icvision filter plugin"), std::string::npos) << r.err;
   EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;

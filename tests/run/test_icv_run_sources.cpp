@@ -2,9 +2,8 @@
 // frames, the DAVIS sequence with its masks, a video file, and a recording written and read back.
 #include <gtest/gtest.h>
 
-#include <opencv2/videoio.hpp>
-
 #include <fstream>
+#include <opencv2/videoio.hpp>
 
 #include "run_support.hpp"
 
@@ -23,10 +22,11 @@ fs::path write_green_ball(const TempDir& dir) {
 TEST(IcvRunSources, DataDumperSampleGivesOneLineAFrameWithItsStampAndSequence) {
   ICV_REQUIRE_DATASET(sample, "yarp-datadumper-sample/icub_cam_left");
   TempDir dir;
-  const auto r = run_tool("icv-run",
-                          "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache") +
-                              " --source datadumper:" + q(sample.string()) + " --detections - --quiet",
-                          dir);
+  const auto r =
+      run_tool("icv-run",
+               "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache") +
+                   " --source datadumper:" + q(sample.string()) + " --detections - --quiet",
+               dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto lines = json_lines(r.out);
   ASSERT_EQ(lines.size(), 6u);
@@ -58,16 +58,18 @@ TEST(IcvRunSources, StereoPairsTheTwoRecordingsOfOneStreamByTimestamp) {
   ICV_REQUIRE_DATASET(ppm, "yarp-datadumper-sample/icub_cam_left");
   ICV_REQUIRE_DATASET(png, "yarp-datadumper-sample/icub_cam_left_png");
   TempDir dir;
-  const auto r = run_tool("icv-run",
-                          "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache") +
-                              " --left datadumper:" + q(ppm.string()) + " --right datadumper:" + q(png.string()) +
-                              " --detections - --stats " + q(dir / "stats.json"),
-                          dir);
+  const auto r =
+      run_tool("icv-run",
+               "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache") +
+                   " --left datadumper:" + q(ppm.string()) + " --right datadumper:" + q(png.string()) +
+                   " --detections - --stats " + q(dir / "stats.json"),
+               dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto lines = json_lines(r.out);
   ASSERT_EQ(lines.size(), 5u);
   for (const auto& line : lines) {
-    EXPECT_NEAR(line["eyes"]["left"]["timestamp"].get<double>(), line["eyes"]["right"]["timestamp"].get<double>(), 1e-6);
+    EXPECT_NEAR(line["eyes"]["left"]["timestamp"].get<double>(),
+                line["eyes"]["right"]["timestamp"].get<double>(), 1e-6);
     EXPECT_EQ(line["filters"]["ball"]["left"]["blobs"], line["filters"]["ball"]["right"]["blobs"]);
   }
   const auto stats = nlohmann::json::parse(icv_test::slurp(dir / "stats.json"));
@@ -77,7 +79,7 @@ TEST(IcvRunSources, StereoPairsTheTwoRecordingsOfOneStreamByTimestamp) {
   for (const char* stage : {"input", "channels", "filters", "blobs", "sinks"}) {
     EXPECT_EQ(stats["stages"][stage]["count"], 5) << stage;
   }
-  EXPECT_EQ(stats["filters"]["ball"]["count"], 10);  // both eyes
+  EXPECT_EQ(stats["filters"]["ball"]["count"], 10);               // both eyes
   EXPECT_NE(r.err.find("5 frames"), std::string::npos) << r.err;  // the summary at exit
 }
 
@@ -85,11 +87,12 @@ TEST(IcvRunSources, StereoByIndexPairsEveryFrame) {
   ICV_REQUIRE_DATASET(ppm, "yarp-datadumper-sample/icub_cam_left");
   ICV_REQUIRE_DATASET(png, "yarp-datadumper-sample/icub_cam_left_png");
   TempDir dir;
-  const auto r = run_tool("icv-run",
-                          "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache") +
-                              " --left datadumper:" + q(ppm.string()) + " --right datadumper:" + q(png.string()) +
-                              " --pair index --detections - --quiet",
-                          dir);
+  const auto r =
+      run_tool("icv-run",
+               "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache") +
+                   " --left datadumper:" + q(ppm.string()) + " --right datadumper:" + q(png.string()) +
+                   " --pair index --detections - --quiet",
+               dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(json_lines(r.out).size(), 6u);
 }
@@ -142,15 +145,17 @@ TEST(IcvRunSources, DavisBlackswanPerFrameMccOfAnEvolvedFilter) {
   // Trained on frames 0 and 25 of the sequence, scored on the other 48 through icv-run's masks.
   ICV_REQUIRE_DATASET(seq, "davis2016-sample/blackswan");
   const auto pair = [&](int i) {
-    return q((seq / cv::format("images/%05d.jpg", i)).string()) + ":" + q((seq / cv::format("masks/%05d.png", i)).string());
+    return q((seq / cv::format("images/%05d.jpg", i)).string()) + ":" +
+           q((seq / cv::format("masks/%05d.png", i)).string());
   };
   const fs::path genome = evolved_genome(
       "blackswan", "--train " + pair(0) + " --train " + pair(25) + " --max-evals 6000 --seed 1 --threads 2");
   TempDir dir;
-  const auto r = run_tool("icv-run",
-                          "--filter swan=" + q(genome.string()) + " --source dir:" + q((seq / "images").string()) +
-                              " --masks " + q(dir / "masks") + " --detections " + q(dir / "d.jsonl") + " --quiet",
-                          dir);
+  const auto r =
+      run_tool("icv-run",
+               "--filter swan=" + q(genome.string()) + " --source dir:" + q((seq / "images").string()) +
+                   " --masks " + q(dir / "masks") + " --detections " + q(dir / "d.jsonl") + " --quiet",
+               dir);
   ASSERT_EQ(r.status, 0) << r.err;
   std::vector<std::pair<cv::Mat, cv::Mat>> test_frames;
   int frames_with_object_found = 0;
@@ -176,14 +181,16 @@ TEST(IcvRunSources, DavisBlackswanPerFrameMccOfAnEvolvedFilter) {
     if (blobs.empty()) continue;
     const cv::Mat truth = cv::imread((seq / cv::format("masks/%05d.png", i)).string(), cv::IMREAD_GRAYSCALE);
     const cv::Rect box = cv::boundingRect(truth);
-    centred += box.contains(cv::Point(static_cast<int>(blobs[0]["cx"].get<double>()), static_cast<int>(blobs[0]["cy"].get<double>())));
+    centred += box.contains(cv::Point(static_cast<int>(blobs[0]["cx"].get<double>()),
+                                      static_cast<int>(blobs[0]["cy"].get<double>())));
   }
   EXPECT_GE(centred, 40);
 }
 
 TEST(IcvRunSources, VideoFileSource) {
   TempDir dir;
-  cv::VideoWriter writer(dir / "clip.avi", cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {160, 120});
+  cv::VideoWriter writer(dir / "clip.avi", cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0,
+                         {160, 120});
   ASSERT_TRUE(writer.isOpened());
   for (int i = 0; i < 12; ++i) {
     cv::Mat frame(120, 160, CV_8UC3, cv::Scalar(0, 0, 0));
@@ -191,10 +198,11 @@ TEST(IcvRunSources, VideoFileSource) {
     writer.write(frame);
   }
   writer.release();
-  const auto r = run_tool("icv-run",
-                          "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache") +
-                              " --source video:" + q(dir / "clip.avi") + " --detections - --quiet",
-                          dir);
+  const auto r =
+      run_tool("icv-run",
+               "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache") +
+                   " --source video:" + q(dir / "clip.avi") + " --detections - --quiet",
+               dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto lines = json_lines(r.out);
   ASSERT_EQ(lines.size(), 12u);
@@ -211,13 +219,17 @@ TEST(IcvRunSources, RecordingReadsBackAsADataDumperSource) {
   ICV_REQUIRE_DATASET(ppm, "yarp-datadumper-sample/icub_cam_left");
   ICV_REQUIRE_DATASET(png, "yarp-datadumper-sample/icub_cam_left_png");
   TempDir dir;
-  const std::string filter = "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache");
-  const auto first = run_tool("icv-run", filter + " --left datadumper:" + q(ppm.string()) + " --right datadumper:" +
-                                             q(png.string()) + " --record " + q(dir / "rec") + " --detections - --quiet",
-                              dir);
+  const std::string filter =
+      "--filter ball=" + q(write_green_ball(dir).string()) + " --cache " + q(dir / "cache");
+  const auto first =
+      run_tool("icv-run",
+               filter + " --left datadumper:" + q(ppm.string()) + " --right datadumper:" + q(png.string()) +
+                   " --record " + q(dir / "rec") + " --detections - --quiet",
+               dir);
   ASSERT_EQ(first.status, 0) << first.err;
-  const auto again = run_tool("icv-run", filter + " --left datadumper:" + q(dir / "rec/left") + " --right datadumper:" +
-                                             q(dir / "rec/right") + " --detections - --quiet",
+  const auto again = run_tool("icv-run",
+                              filter + " --left datadumper:" + q(dir / "rec/left") +
+                                  " --right datadumper:" + q(dir / "rec/right") + " --detections - --quiet",
                               dir);
   ASSERT_EQ(again.status, 0) << again.err;
   const auto a = json_lines(first.out), b = json_lines(again.out);

@@ -21,9 +21,9 @@ inline std::filesystem::path dataset_path(const std::string& relative) {
 }  // namespace icv_test
 
 // Skips the current test with a clear message when a dataset under ../shared is absent.
-#define ICV_REQUIRE_DATASET(var, relative)                                                  \
-  const auto var = ::icv_test::dataset_path(relative);                                      \
-  if (var.empty()) {                                                                        \
-    GTEST_SKIP() << "dataset ../shared/datasets/" << (relative)                             \
-                 << " is absent (set ICV_SHARED_DIR at configure time to where it lives)";  \
+#define ICV_REQUIRE_DATASET(var, relative)                                                 \
+  const auto var = ::icv_test::dataset_path(relative);                                     \
+  if (var.empty()) {                                                                       \
+    GTEST_SKIP() << "dataset ../shared/datasets/" << (relative)                            \
+                 << " is absent (set ICV_SHARED_DIR at configure time to where it lives)"; \
   }

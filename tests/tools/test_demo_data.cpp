@@ -22,8 +22,7 @@ fs::path tool() { return icv_test::bin_dir() / "icv-make-demo"; }
 
 // Runs the tool with `args`; returns its exit code; stdout goes to `out` when given.
 int run(const std::string& args, const fs::path& out = "/dev/null") {
-  const std::string command =
-      "'" + tool().string() + "' " + args + " >'" + out.string() + "' 2>/dev/null";
+  const std::string command = "'" + tool().string() + "' " + args + " >'" + out.string() + "' 2>/dev/null";
   const int status = std::system(command.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -37,9 +36,8 @@ class DemoData : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(fs::exists(tool())) << tool() << " is missing: build the icv-make-demo target";
-    root_ = fs::temp_directory_path() /
-            ("icv-demo-test-" + std::to_string(::getpid()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    root_ = fs::temp_directory_path() / ("icv-demo-test-" + std::to_string(::getpid()) + "-" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(root_);
     fs::create_directories(root_);
   }
@@ -90,9 +88,7 @@ TEST_F(DemoData, SameSeedSameBytes) {
   const std::string common = " --seed 11 --count 3 --width 160 --height 120";
   ASSERT_EQ(run("--out '" + (root_ / "a").string() + "'" + common), 0);
   ASSERT_EQ(run("--out '" + (root_ / "b").string() + "'" + common), 0);
-  ASSERT_EQ(
-      run("--out '" + (root_ / "c").string() + "' --seed 12 --count 3 --width 160 --height 120"),
-      0);
+  ASSERT_EQ(run("--out '" + (root_ / "c").string() + "' --seed 12 --count 3 --width 160 --height 120"), 0);
   for (const char* file : {"manifest.json", "images/000.png", "images/001.png", "images/002.png",
                            "masks/000.png", "masks/001.png", "masks/002.png"}) {
     const std::string a = slurp(root_ / "a" / file);

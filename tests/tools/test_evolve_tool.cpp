@@ -1,10 +1,9 @@
 // End-to-end tests of cgpip-evolve, cgpip-apply and cgpip-score: real runs and expected failures.
-#include "tool_runner.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <csignal>
+#include <nlohmann/json.hpp>
 #include <thread>
+
+#include "tool_runner.hpp"
 
 namespace {
 
@@ -19,8 +18,8 @@ class EvolveTool : public ::testing::Test {
     train = "--train '" + dir / "a.png" + ":" + dir / "a_mask.png" + "' --train '" + dir / "b.png" + ":" +
             dir / "b_mask.png" + "'";
     // Masks swapped: no filter is perfect, so a run never stops early at the target fitness.
-    unsolvable = "--train '" + dir / "a.png" + ":" + dir / "b_mask.png" + "' --train '" + dir / "b.png" + ":" +
-                 dir / "a_mask.png" + "'";
+    unsolvable = "--train '" + dir / "a.png" + ":" + dir / "b_mask.png" + "' --train '" + dir / "b.png" +
+                 ":" + dir / "a_mask.png" + "'";
   }
   // Expects exit status 2, a single line on stderr containing `fragment`, and no output file.
   void expect_usage_error(const std::string& tool, const std::string& args, const std::string& fragment,
@@ -55,8 +54,9 @@ TEST_F(EvolveTool, HelpVersionAndFunctionList) {
 
 TEST_F(EvolveTool, EvolvesWritesASchemaAndAppliesIt) {
   const std::string out = dir / "best.json";
-  auto r = run_tool("cgpip-evolve", train + " --max-evals 1500 --seed 3 --out " + out + " --log " + dir / "run.jsonl" +
-                                        " --stats " + dir / "stats.json",
+  auto r = run_tool("cgpip-evolve",
+                    train + " --max-evals 1500 --seed 3 --out " + out + " --log " + dir / "run.jsonl" +
+                        " --stats " + dir / "stats.json",
                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto g = nlohmann::json::parse(icv_test::slurp(out));
@@ -67,12 +67,15 @@ TEST_F(EvolveTool, EvolvesWritesASchemaAndAppliesIt) {
   EXPECT_EQ(g["training"]["pairs"].size(), 2u);
   const auto stats = nlohmann::json::parse(icv_test::slurp(dir / "stats.json"));
   EXPECT_LE(stats["evaluations"].get<int>(), 1500);
-  EXPECT_EQ(stats["evaluations"].get<int>(), stats["evaluated"].get<int>() + stats["skipped_identical"].get<int>());
+  EXPECT_EQ(stats["evaluations"].get<int>(),
+            stats["evaluated"].get<int>() + stats["skipped_identical"].get<int>());
   const std::string log = icv_test::slurp(dir / "run.jsonl");
   EXPECT_GE(icv_test::count_lines(log), 1);
   EXPECT_TRUE(nlohmann::json::parse(log.substr(0, log.find('\n'))).contains("best_mcc"));
 
-  r = run_tool("cgpip-apply", out + " " + dir / "a.png" + " " + dir / "b.png" + " --out " + dir / "masks" + " --overlay", dir);
+  r = run_tool("cgpip-apply",
+               out + " " + dir / "a.png" + " " + dir / "b.png" + " --out " + dir / "masks" + " --overlay",
+               dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const cv::Mat mask = cv::imread(dir / "masks/a.png", cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(mask.empty());
@@ -87,8 +90,9 @@ TEST_F(EvolveTool, EvolvesWritesASchemaAndAppliesIt) {
 
 TEST_F(EvolveTool, SameSeedSameGenomeForOneAndTwoThreads) {
   for (const char* threads : {"1", "2"}) {
-    const auto r = run_tool("cgpip-evolve", train + " --max-evals 700 --seed 5 --threads " + threads +
-                                                " --out " + dir / (std::string("t") + threads + ".json"),
+    const auto r = run_tool("cgpip-evolve",
+                            train + " --max-evals 700 --seed 5 --threads " + threads + " --out " +
+                                dir / (std::string("t") + threads + ".json"),
                             dir);
     ASSERT_EQ(r.status, 0) << r.err;
   }
@@ -112,15 +116,16 @@ TEST_F(EvolveTool, KilledAndResumedRunEndsWithTheUninterruptedGenome) {
   ASSERT_EQ(r.status, 0) << r.err;
 
   const std::string ck = dir / "ck.json";
-  const std::string cmd = "exec '" + (icv_test::bin_dir() / "cgpip-evolve").string() + "' " + common + " --out " +
-                          dir / "killed.json" + " --checkpoint " + ck + " >/dev/null 2>&1";
+  const std::string cmd = "exec '" + (icv_test::bin_dir() / "cgpip-evolve").string() + "' " + common +
+                          " --out " + dir / "killed.json" + " --checkpoint " + ck + " >/dev/null 2>&1";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  for (int i = 0; i < 5000 && !std::filesystem::exists(ck); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  for (int i = 0; i < 5000 && !std::filesystem::exists(ck); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   std::this_thread::sleep_for(std::chrono::milliseconds(150));  // a few synchronisations later
   kill(pid, SIGKILL);
   int status = 0;
@@ -128,7 +133,8 @@ TEST_F(EvolveTool, KilledAndResumedRunEndsWithTheUninterruptedGenome) {
   ASSERT_TRUE(std::filesystem::exists(ck)) << "no checkpoint was written before the kill";
   ASSERT_FALSE(std::filesystem::exists(dir / "killed.json")) << "the run finished before it was killed";
 
-  r = run_tool("cgpip-evolve", common + " --resume " + ck + " --checkpoint " + ck + " --out " + dir / "resumed.json", dir);
+  r = run_tool("cgpip-evolve",
+               common + " --resume " + ck + " --checkpoint " + ck + " --out " + dir / "resumed.json", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto a = nlohmann::json::parse(icv_test::slurp(dir / "straight.json"));
   const auto b = nlohmann::json::parse(icv_test::slurp(dir / "resumed.json"));
@@ -162,19 +168,25 @@ TEST_F(EvolveTool, BadInputGetsOneLineAndStatusTwo) {
   const std::string o = " --max-evals 10 --out " + out;
   expect_usage_error("cgpip-evolve", "--max-evals 10", "--out is required");
   expect_usage_error("cgpip-evolve", "--out " + out, "no training data", out);
-  expect_usage_error("cgpip-evolve", "--train " + dir / "missing.png:" + dir / "a_mask.png" + o, "missing.png': no such file", out);
+  expect_usage_error("cgpip-evolve", "--train " + dir / "missing.png:" + dir / "a_mask.png" + o,
+                     "missing.png': no such file", out);
   expect_usage_error("cgpip-evolve", "--train nocolon" + o, "expected IMAGE:MASK", out);
   std::ofstream(dir / "garbage.png") << "not an image";
-  expect_usage_error("cgpip-evolve", "--train " + dir / "garbage.png:" + dir / "a_mask.png" + o, "not a readable image", out);
+  expect_usage_error("cgpip-evolve", "--train " + dir / "garbage.png:" + dir / "a_mask.png" + o,
+                     "not a readable image", out);
   cv::imwrite(dir / "small_mask.png", cv::Mat::zeros(10, 10, CV_8U));
-  expect_usage_error("cgpip-evolve", "--train " + dir / "a.png:" + dir / "small_mask.png" + o, "mask is 10x10 but image", out);
+  expect_usage_error("cgpip-evolve", "--train " + dir / "a.png:" + dir / "small_mask.png" + o,
+                     "mask is 10x10 but image", out);
   cv::imwrite(dir / "empty_mask.png", cv::Mat::zeros(60, 80, CV_8U));
-  expect_usage_error("cgpip-evolve", "--train " + dir / "a.png:" + dir / "empty_mask.png" + o, "no mask has an object pixel", out);
+  expect_usage_error("cgpip-evolve", "--train " + dir / "a.png:" + dir / "empty_mask.png" + o,
+                     "no mask has an object pixel", out);
   cv::imwrite(dir / "full_mask.png", cv::Mat(60, 80, CV_8U, cv::Scalar(255)));
-  expect_usage_error("cgpip-evolve", "--train " + dir / "a.png:" + dir / "full_mask.png" + o, "no mask has a background pixel", out);
+  expect_usage_error("cgpip-evolve", "--train " + dir / "a.png:" + dir / "full_mask.png" + o,
+                     "no mask has a background pixel", out);
   // One image without the object is a valid negative example beside a positive one.
-  auto r = run_tool("cgpip-evolve", "--train " + dir / "a.png:" + dir / "empty_mask.png" + " --train " + dir / "b.png:" +
-                                        dir / "b_mask.png" + " --max-evals 20 --quiet --out " + dir / "neg.json",
+  auto r = run_tool("cgpip-evolve",
+                    "--train " + dir / "a.png:" + dir / "empty_mask.png" + " --train " + dir / "b.png:" +
+                        dir / "b_mask.png" + " --max-evals 20 --quiet --out " + dir / "neg.json",
                     dir);
   EXPECT_EQ(r.status, 0) << r.err;
 
@@ -183,13 +195,15 @@ TEST_F(EvolveTool, BadInputGetsOneLineAndStatusTwo) {
   std::ofstream(dir / "empty.json") << R"({"format":"cgpip-dataset","version":1,"train":[]})";
   expect_usage_error("cgpip-evolve", "--dataset " + dir / "empty.json" + o, "no training pair", out);
   std::ofstream(dir / "wrong.json") << R"({"format":"cgpip-dataset","version":1,"train":[{"image":3}]})";
-  expect_usage_error("cgpip-evolve", "--dataset " + dir / "wrong.json" + o, "train[0] must be an object", out);
+  expect_usage_error("cgpip-evolve", "--dataset " + dir / "wrong.json" + o, "train[0] must be an object",
+                     out);
   expect_usage_error("cgpip-evolve", train + " --nodes 0" + o, "--nodes", out);
   expect_usage_error("cgpip-evolve", train + " --mutation-rate 2" + o, "--mutation-rate", out);
   expect_usage_error("cgpip-evolve", train + " --threads -1" + o, "--threads", out);
   expect_usage_error("cgpip-evolve", train + " --max-evals abc" + o, "--max-evals", out);
   expect_usage_error("cgpip-evolve", train + " --bogus-flag" + o, "bogus-flag", out);
-  expect_usage_error("cgpip-evolve", train + " --max-evals 10 --out /nonexistent-dir/x.json", "does not exist");
+  expect_usage_error("cgpip-evolve", train + " --max-evals 10 --out /nonexistent-dir/x.json",
+                     "does not exist");
   expect_usage_error("cgpip-evolve", train + " --resume " + dir / "bad.json" + o, "--resume", out);
 }
 
@@ -199,17 +213,21 @@ TEST_F(EvolveTool, BadGenomesAndImagesForApply) {
   auto g = nlohmann::json::parse(icv_test::slurp(dir / "g.json"));
   const std::string masks = dir / "masks";
   std::ofstream(dir / "broken.json") << "[1, 2";
-  expect_usage_error("cgpip-apply", dir / "broken.json" + " " + dir / "a.png --out " + masks, "not valid JSON", masks);
+  expect_usage_error("cgpip-apply", dir / "broken.json" + " " + dir / "a.png --out " + masks,
+                     "not valid JSON", masks);
   auto bad = g;
   bad["nodes"][4]["function"] = "FROBNICATE";
   std::ofstream(dir / "unknown.json") << bad.dump();
-  expect_usage_error("cgpip-apply", dir / "unknown.json" + " " + dir / "a.png --out " + masks, "unknown function 'FROBNICATE'", masks);
+  expect_usage_error("cgpip-apply", dir / "unknown.json" + " " + dir / "a.png --out " + masks,
+                     "unknown function 'FROBNICATE'", masks);
   bad = g;
   bad["nodes"][3]["gabor_orientation"] = 9;
   std::ofstream(dir / "range.json") << bad.dump();
-  expect_usage_error("cgpip-apply", dir / "range.json" + " " + dir / "a.png --out " + masks, "gabor_orientation out of range", masks);
+  expect_usage_error("cgpip-apply", dir / "range.json" + " " + dir / "a.png --out " + masks,
+                     "gabor_orientation out of range", masks);
   // A missing image among good ones: nothing is written.
-  expect_usage_error("cgpip-apply", dir / "g.json" + " " + dir / "a.png " + dir / "nope.png --out " + masks, "nope.png': no such file", masks);
+  expect_usage_error("cgpip-apply", dir / "g.json" + " " + dir / "a.png " + dir / "nope.png --out " + masks,
+                     "nope.png': no such file", masks);
   expect_usage_error("cgpip-score", dir / "g.json", "nothing to score");
 }
 

@@ -27,7 +27,8 @@ void require_writable_file(const std::string& file, const std::string& flag) {
   const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
   const std::string what = flag + " '" + file + "'";
   if (fs::is_directory(p)) throw cgpip::InputError(what + ": is a folder, expected a file");
-  if (!fs::is_directory(dir)) throw cgpip::InputError(what + ": folder '" + dir.string() + "' does not exist");
+  if (!fs::is_directory(dir))
+    throw cgpip::InputError(what + ": folder '" + dir.string() + "' does not exist");
   probe_writable(dir, what);
 }
 

@@ -1,19 +1,18 @@
 // What every command-line tool shares: exit codes, one-line errors, and terminal progress.
 #pragma once
 
-#include "cgpip/dataset.hpp"
-#include "cgpip/version.hpp"
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <opencv2/core.hpp>
-
 #include <cstdio>
 #include <exception>
 #include <functional>
 #include <iostream>
+#include <opencv2/core.hpp>
 #include <string>
 
-#include <unistd.h>
+#include "cgpip/dataset.hpp"
+#include "cgpip/version.hpp"
 
 namespace icv_tools {
 

@@ -1,7 +1,6 @@
 #include "common/overlay.hpp"
 
 #include <opencv2/imgproc.hpp>
-
 #include <vector>
 
 namespace icv_tools {

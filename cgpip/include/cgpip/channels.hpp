@@ -1,9 +1,8 @@
 // The 7 input channels of a frame: grey, R, G, B, H, S, V, all single-channel float in [0, 255].
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <array>
+#include <opencv2/core.hpp>
 #include <string_view>
 
 namespace cgpip {

@@ -1,10 +1,9 @@
 // Labelled images: loading, validation, the JSON manifest and the working scale.
 #pragma once
 
+#include <filesystem>
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
-
-#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -47,8 +46,8 @@ struct LabelledImage {
 // The scale rule shared by evolution, apply and emitted code: an image whose longer side exceeds
 // max_side is shrunk by area averaging so that its longer side is max_side (rounded); 0 = as is.
 cv::Size working_size(cv::Size original, int max_side);
-cv::Mat to_working_scale(const cv::Mat& image, int max_side);       // INTER_AREA
-cv::Mat mask_to_working_scale(const cv::Mat& mask, int max_side);   // INTER_NEAREST
+cv::Mat to_working_scale(const cv::Mat& image, int max_side);      // INTER_AREA
+cv::Mat mask_to_working_scale(const cv::Mat& mask, int max_side);  // INTER_NEAREST
 
 // Reads an image as 8-bit BGR. Throws InputError naming the file when it is missing or unreadable.
 cv::Mat read_image(const std::filesystem::path& file);

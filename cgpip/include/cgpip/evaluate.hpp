@@ -1,14 +1,14 @@
 // Running phenotypes on images: the training set, incremental evaluation and applying a filter.
 #pragma once
 
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
 #include "cgpip/channels.hpp"
 #include "cgpip/dataset.hpp"
 #include "cgpip/fitness.hpp"
 #include "cgpip/genome.hpp"
-
-#include <cstdint>
-#include <unordered_map>
-#include <vector>
 
 namespace cgpip {
 
@@ -56,8 +56,8 @@ struct Evaluation {
 
 // Evaluates a phenotype on the set. Node outputs found in `parent` (may be null) are reused;
 // every node output of this individual is stored in `out` (may be null).
-Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent,
-                    NodeCache* out, EvalCounters& counters);
+Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent, NodeCache* out,
+                    EvalCounters& counters);
 
 // The phenotype's output image (before the threshold) on one frame's channels.
 cv::Mat run_phenotype(const Phenotype& ph, const Channels& channels);

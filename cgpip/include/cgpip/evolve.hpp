@@ -1,33 +1,32 @@
 // The island model: islands of (1 + lambda) evolution strategies, synchronised periodically.
 #pragma once
 
-#include "cgpip/evaluate.hpp"
-#include "cgpip/genome.hpp"
-#include "cgpip/rng.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "cgpip/evaluate.hpp"
+#include "cgpip/genome.hpp"
+#include "cgpip/rng.hpp"
 
 namespace cgpip {
 
 struct EvolveConfig {
   int nodes = 50;
   int islands = 8;
-  int offspring = 4;             // lambda of each island's 1+lambda strategy
-  double mutation_rate = 0.10;   // share of all genes redrawn in an offspring
-  int sync_interval = 10;        // generations between synchronisations
+  int offspring = 4;            // lambda of each island's 1+lambda strategy
+  double mutation_rate = 0.10;  // share of all genes redrawn in an offspring
+  int sync_interval = 10;       // generations between synchronisations
   std::uint64_t seed = 1;
-  int threads = 0;               // 0: all cores
-  std::int64_t max_evals = -1;   // evaluations in all (initial parents included); -1: no limit
-  double time_budget = 0.0;      // seconds; 0: no limit
-  double target_fitness = 0.0;   // stop once the best fitness is at most this
-  bool parsimony = true;         // among equally fit individuals prefer fewer active nodes
+  int threads = 0;              // 0: all cores
+  std::int64_t max_evals = -1;  // evaluations in all (initial parents included); -1: no limit
+  double time_budget = 0.0;     // seconds; 0: no limit
+  double target_fitness = 0.0;  // stop once the best fitness is at most this
+  bool parsimony = true;        // among equally fit individuals prefer fewer active nodes
 };
 
 // Throws InputError naming the flag when a value is out of range.

@@ -1,9 +1,8 @@
 // Confusion counts and the Matthews correlation coefficient, the CGP-IP fitness.
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 
 namespace cgpip {
 

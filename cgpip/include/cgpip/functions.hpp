@@ -5,9 +5,8 @@
 // implementation. The interpreter, the code emitter and the docs are all driven from this table.
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <span>
 #include <string_view>
 
@@ -70,7 +69,7 @@ std::span<const FunctionSpec> function_table();
 int function_index(std::string_view name);
 
 // The shared helpers the kernels use for their parameter mappings (documented in the table).
-int odd_kernel_size(int p);      // 2*min(|p|, 8)+1, in [1, 17]
-int iterations_or_half(int p);   // max(1, |p|), at most 16
+int odd_kernel_size(int p);     // 2*min(|p|, 8)+1, in [1, 17]
+int iterations_or_half(int p);  // max(1, |p|), at most 16
 
 }  // namespace cgpip

@@ -1,14 +1,13 @@
 // The CGP-IP genotype, its decoding into a phenotype (the active DAG), and its JSON form.
 #pragma once
 
-#include "cgpip/channels.hpp"
-#include "cgpip/functions.hpp"
-
-#include <nlohmann/json_fwd.hpp>
-
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
+
+#include "cgpip/channels.hpp"
+#include "cgpip/functions.hpp"
 
 namespace cgpip {
 
@@ -35,9 +34,7 @@ inline constexpr int kGenesPerNode = 8;
 inline constexpr float kThresholdMin = 0.0f, kThresholdMax = 255.0f;
 
 // The number of genes, counting the output and threshold genes.
-inline int gene_count(const Genome& g) {
-  return static_cast<int>(g.nodes.size()) * kGenesPerNode + 2;
-}
+inline int gene_count(const Genome& g) { return static_cast<int>(g.nodes.size()) * kGenesPerNode + 2; }
 
 // A uniformly random genome of n nodes.
 Genome random_genome(int nodes, Rng& rng);
@@ -54,8 +51,8 @@ struct Step {
   int node = 0;      // index of the node in the genome
   int function = 0;  // index into function_table()
   int src0 = 0, src1 = 0;
-  Params params;     // only the genes the function reads; the others are zeroed
-  int channel = -1;  // for input-pointer functions: the channel it resolved to
+  Params params;          // only the genes the function reads; the others are zeroed
+  int channel = -1;       // for input-pointer functions: the channel it resolved to
   std::uint64_t key = 0;  // structural hash of this step and its whole input subgraph
 };
 
@@ -63,7 +60,7 @@ struct Phenotype {
   std::vector<Step> steps;  // the active nodes, in genome order
   int output_slot = 0;      // slot whose image is thresholded
   float threshold = 0.0f;
-  std::uint64_t key = 0;    // hash of the active graph and the threshold: equal keys, equal output
+  std::uint64_t key = 0;  // hash of the active graph and the threshold: equal keys, equal output
 };
 
 // Keeps the active nodes, resolves the input pointer (it starts at channel 0 and moves once per
@@ -75,9 +72,9 @@ std::uint64_t channel_key(int c);
 
 // JSON form of a genome with its provenance (schema "cgpip-genome", version 1; docs/genome-format.md).
 struct GenomeInfo {
-  int max_side = 0;          // working scale the genome was evolved at (0: native size)
+  int max_side = 0;  // working scale the genome was evolved at (0: native size)
   double fitness = 1.0;
-  double mcc = 0.0;          // negative: the output is inverted when used
+  double mcc = 0.0;  // negative: the output is inverted when used
   std::uint64_t seed = 0;
   std::int64_t evaluations = 0;
   nlohmann::json* extra = nullptr;  // optional extra fields (training set description, ...)

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <opencv2/core.hpp>
-
 #include <vector>
 
 namespace icv {
@@ -14,10 +13,10 @@ struct Blob {
 };
 
 struct BlobOptions {
-  int min_area = 1;     // smaller components are ignored
-  int max_blobs = 5;    // at most this many, largest first (0: all)
-  int open_radius = 0;  // morphological clean-up before labelling: opening, then closing, with
-  int close_radius = 0; // a (2r+1)-square; 0 leaves the mask as it is
+  int min_area = 1;      // smaller components are ignored
+  int max_blobs = 5;     // at most this many, largest first (0: all)
+  int open_radius = 0;   // morphological clean-up before labelling: opening, then closing, with
+  int close_radius = 0;  // a (2r+1)-square; 0 leaves the mask as it is
 };
 
 // 8-connected components of the non-zero pixels of `mask` (CV_8UC1), largest first; equal areas

@@ -9,10 +9,8 @@
 // writes that line itself when it compiles an emitted .cpp; hand-written plugins add it.
 #pragma once
 
-#include <icv/icimage.hpp>
-
 #include <cgpip/version.hpp>
-
+#include <icv/icimage.hpp>
 #include <opencv2/core.hpp>
 
 namespace icv {
@@ -39,14 +37,14 @@ void run_plugin_filter(const cv::Mat* channels, cv::Mat* mask) {
 
 template <class Filter>
 const FilterPluginV1* plugin_descriptor(const char* class_name) {
-  static const FilterPluginV1 descriptor{kFilterPluginAbi, class_name, cgpip::kVersion,
-                                         Filter().maxSide(), &run_plugin_filter<Filter>};
+  static const FilterPluginV1 descriptor{kFilterPluginAbi, class_name, cgpip::kVersion, Filter().maxSide(),
+                                         &run_plugin_filter<Filter>};
   return &descriptor;
 }
 
 }  // namespace icv
 
-#define ICV_FILTER_PLUGIN(FilterClass)                                                            \
+#define ICV_FILTER_PLUGIN(FilterClass)                                                                  \
   extern "C" __attribute__((visibility("default"))) const icv::FilterPluginV1* icv_filter_plugin_v1() { \
-    return icv::plugin_descriptor<FilterClass>(#FilterClass);                                     \
+    return icv::plugin_descriptor<FilterClass>(#FilterClass);                                           \
   }

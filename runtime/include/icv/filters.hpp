@@ -4,12 +4,10 @@
 
 #include <cgpip/channels.hpp>
 #include <cgpip/genome.hpp>
-
-#include <opencv2/core.hpp>
-
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -33,8 +31,8 @@ std::unique_ptr<Filter> make_genome_filter(cgpip::LoadedGenome genome);
 std::unique_ptr<Filter> load_plugin(const std::filesystem::path& so_file, const std::string& kind = "plugin");
 
 struct CompileOptions {
-  std::filesystem::path cache_dir;  // where compiled plugins are kept (default_cache_dir())
-  std::string cxx;                  // the compiler; empty: the toolchain's (then $CXX, then c++)
+  std::filesystem::path cache_dir;              // where compiled plugins are kept (default_cache_dir())
+  std::string cxx;                              // the compiler; empty: the toolchain's (then $CXX, then c++)
   std::function<void(const std::string&)> log;  // progress lines ("compiling ...", "cached ...")
 };
 

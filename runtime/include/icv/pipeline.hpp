@@ -7,18 +7,16 @@
 // A new stage or sink is a class behind the interfaces below; the frame loop never changes.
 #pragma once
 
-#include <cgpip/channels.hpp>
-#include <icv/blobs.hpp>
-#include <icv/hw/source.hpp>
-
-#include <nlohmann/json.hpp>
-
 #include <any>
+#include <cgpip/channels.hpp>
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <icv/blobs.hpp>
+#include <icv/hw/source.hpp>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -26,9 +24,9 @@ namespace icv {
 
 // One filter's result on one eye.
 struct Detection {
-  cv::Mat mask;              // 0/255 at the frame's size
-  std::vector<Blob> blobs;   // largest first
-  double run_ms = 0.0;       // the filter's run time on this eye (mask scaled back included)
+  cv::Mat mask;             // 0/255 at the frame's size
+  std::vector<Blob> blobs;  // largest first
+  double run_ms = 0.0;      // the filter's run time on this eye (mask scaled back included)
 };
 
 struct EyeFrame {
@@ -42,10 +40,10 @@ struct FrameData {
   std::int64_t index = 0;  // delivered frames (pairs) before this one
   double timestamp = 0.0;  // the first eye's
   std::vector<EyeFrame> eyes;
-  std::chrono::steady_clock::time_point arrival;  // when the input delivered it
-  std::vector<double> stage_ms;                    // by stage, as the pipeline measured them
-  nlohmann::json extra = nlohmann::json::object(); // results of later stages, written by the sinks
-  std::vector<std::any> prepared;                  // by sink: what its prepare() made
+  std::chrono::steady_clock::time_point arrival;    // when the input delivered it
+  std::vector<double> stage_ms;                     // by stage, as the pipeline measured them
+  nlohmann::json extra = nlohmann::json::object();  // results of later stages, written by the sinks
+  std::vector<std::any> prepared;                   // by sink: what its prepare() made
 };
 
 // The frames, one at a time. Skipped frames are reported, not fatal.
@@ -59,7 +57,7 @@ class Input {
   virtual ~Input() = default;
   virtual Result next() = 0;
   virtual std::vector<std::string> eye_names() const = 0;
-  virtual double nominal_fps() const = 0;  // 0 when unknown
+  virtual double nominal_fps() const = 0;                                       // 0 when unknown
   virtual nlohmann::json counters() const { return nlohmann::json::object(); }  // e.g. unmatched frames
 };
 
@@ -72,6 +70,9 @@ class Stage {
   virtual ~Stage() = default;
   virtual std::string name() const = 0;
   virtual void process(FrameData& frame) = 0;
+  // The untimed first pass (PipelineOptions::warm_up). A stage with state across frames (tracking,
+  // inhibition of return) overrides it so that the pass leaves that state alone.
+  virtual void warm_up(FrameData& frame) { process(frame); }
 };
 
 // prepare() runs in the parallel section after the stages (render, encode) and returns what
@@ -93,14 +94,15 @@ struct TimingSummary {
 TimingSummary summarise(std::vector<double> samples_ms);
 
 struct RunStats {
-  std::int64_t frames = 0;   // delivered and processed
-  std::int64_t skipped = 0;  // frames the input skipped
+  std::int64_t frames = 0;                // delivered and processed
+  std::int64_t skipped = 0;               // frames the input skipped
   std::vector<std::string> skip_reasons;  // the first few, for the summary
   double wall_s = 0.0;
   bool interrupted = false;
   std::vector<std::pair<std::string, TimingSummary>> stages;   // input, each stage, sinks
   std::vector<std::pair<std::string, TimingSummary>> filters;  // by filter (both eyes' runs)
-  TimingSummary latency;  // from the input delivering a frame to its sinks having written it
+  TimingSummary latency;    // from the input delivering a frame to its sinks having written it
+  double warm_up_ms = 0.0;  // the untimed first pass (PipelineOptions::warm_up)
   nlohmann::json input_counters;
   double fps() const { return wall_s > 0 ? static_cast<double>(frames) / wall_s : 0.0; }
   nlohmann::json to_json() const;
@@ -109,9 +111,13 @@ struct RunStats {
 
 struct PipelineOptions {
   std::size_t max_in_flight = 4;
-  bool realtime = false;          // pace frames by their timestamps
-  std::int64_t max_frames = -1;   // stop after this many processed frames (-1: all)
+  bool realtime = false;              // pace frames by their timestamps
+  std::int64_t max_frames = -1;       // stop after this many processed frames (-1: all)
   std::function<bool()> should_stop;  // polled before each frame (SIGINT)
+  // The first frame goes through the stages once untimed before it is timed for real: thread
+  // pools, allocators and lazily initialised tables cost tens of milliseconds once, and that is
+  // start-up, not per-frame latency. RunStats::warm_up_ms reports what it took.
+  bool warm_up = true;
   std::function<void(const std::string&)> on_skip;  // told about every skipped frame
   std::function<void(std::int64_t)> on_frame;       // after each written frame (progress)
   std::vector<std::string> filter_names;            // for the per-filter timing

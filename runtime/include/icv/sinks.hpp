@@ -2,7 +2,6 @@
 #pragma once
 
 #include <icv/pipeline.hpp>
-
 #include <memory>
 #include <string>
 #include <vector>

@@ -4,7 +4,6 @@
 #include <icv/blobs.hpp>
 #include <icv/filters.hpp>
 #include <icv/pipeline.hpp>
-
 #include <memory>
 #include <vector>
 

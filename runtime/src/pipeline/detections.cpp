@@ -1,12 +1,11 @@
 // Detection lines (JSON) and Bottles, and the JSON-lines sink.
-#include <cgpip/dataset.hpp>
-
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-
 #include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cgpip/dataset.hpp>
+#include <cstdio>
+#include <cstring>
 
 #include "icv/sinks.hpp"
 
@@ -14,7 +13,7 @@ namespace icv {
 namespace {
 
 nlohmann::json blob_json(const Blob& b) {
-  return {{"cx", b.centroid.x}, {"cy", b.centroid.y}, {"x", b.box.x}, {"y", b.box.y},
+  return {{"cx", b.centroid.x}, {"cy", b.centroid.y}, {"x", b.box.x},  {"y", b.box.y},
           {"w", b.box.width},   {"h", b.box.height},  {"area", b.area}};
 }
 
@@ -115,7 +114,8 @@ std::string detections_bottle(const FrameData& frame, const std::vector<std::str
       if (f < eye.detections.size() && !eye.detections[f].blobs.empty()) {
         const Blob& b = eye.detections[f].blobs.front();
         out += format_number(b.centroid.x, "%.3f") + " " + format_number(b.centroid.y, "%.3f") + " " +
-               std::to_string(b.box.width) + " " + std::to_string(b.box.height) + " " + std::to_string(b.area);
+               std::to_string(b.box.width) + " " + std::to_string(b.box.height) + " " +
+               std::to_string(b.area);
       }
       out += "))";
     }

@@ -1,14 +1,12 @@
 // Overlays: each filter's mask tinted in its own colour, its largest blob boxed and labelled.
-#include <cgpip/dataset.hpp>
+#include <unistd.h>
 
+#include <cgpip/dataset.hpp>
+#include <cstdio>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-
-#include <cstdio>
-#include <filesystem>
-
-#include <unistd.h>
 
 #include "icv/sinks.hpp"
 
@@ -52,7 +50,8 @@ cv::Mat render_eye(const EyeFrame& eye, const std::vector<std::string>& names) {
 
 class OverlayDirSink final : public Sink {
  public:
-  OverlayDirSink(fs::path dir, std::vector<std::string> names) : dir_(std::move(dir)), names_(std::move(names)) {}
+  OverlayDirSink(fs::path dir, std::vector<std::string> names)
+      : dir_(std::move(dir)), names_(std::move(names)) {}
   std::string name() const override { return "overlay"; }
   std::any prepare(const FrameData& frame) override {
     std::vector<uchar> png;
@@ -76,8 +75,8 @@ class OverlayVideoSink final : public Sink {
   OverlayVideoSink(fs::path file, std::vector<std::string> names, double fps)
       : file_(std::move(file)), names_(std::move(names)), fps_(fps > 0 ? fps : 30.0) {
     // The extension stays last: FFmpeg picks the container from it.
-    temp_ = file_.parent_path() / ("." + file_.stem().string() + ".tmp" + std::to_string(::getpid()) +
-                                   file_.extension().string());
+    temp_ = file_.parent_path() /
+            ("." + file_.stem().string() + ".tmp" + std::to_string(::getpid()) + file_.extension().string());
   }
   ~OverlayVideoSink() override {
     if (writer_.isOpened()) {
@@ -108,7 +107,8 @@ class OverlayVideoSink final : public Sink {
     writer_.release();
     std::error_code ec;
     fs::rename(temp_, file_, ec);
-    if (ec) throw std::runtime_error(file_.string() + ": cannot rename the finished video (" + ec.message() + ")");
+    if (ec)
+      throw std::runtime_error(file_.string() + ": cannot rename the finished video (" + ec.message() + ")");
   }
 
  private:
@@ -138,7 +138,8 @@ bool is_video_path(const std::string& target) {
   return ext == ".mp4" || ext == ".avi" || ext == ".mkv";
 }
 
-std::unique_ptr<Sink> make_overlay_sink(const std::string& target, std::vector<std::string> filter_names, double fps) {
+std::unique_ptr<Sink> make_overlay_sink(const std::string& target, std::vector<std::string> filter_names,
+                                        double fps) {
   if (is_video_path(target)) return std::make_unique<OverlayVideoSink>(target, std::move(filter_names), fps);
   return std::make_unique<OverlayDirSink>(target, std::move(filter_names));
 }

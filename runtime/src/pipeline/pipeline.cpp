@@ -110,18 +110,20 @@ nlohmann::json RunStats::to_json() const {
   nlohmann::json stage_json = nlohmann::json::object(), filter_json = nlohmann::json::object();
   for (const auto& [name, t] : stages) stage_json[name] = t.to_json();
   for (const auto& [name, t] : filters) filter_json[name] = t.to_json();
-  return {{"frames", frames},       {"skipped", skipped},   {"skip_reasons", skip_reasons},
-          {"wall_s", wall_s},       {"fps", fps()},         {"interrupted", interrupted},
-          {"stages", stage_json},   {"filters", filter_json}, {"latency", latency.to_json()},
-          {"input", input_counters}};
+  return {{"frames", frames},         {"skipped", skipped},     {"skip_reasons", skip_reasons},
+          {"wall_s", wall_s},         {"fps", fps()},           {"interrupted", interrupted},
+          {"stages", stage_json},     {"filters", filter_json}, {"latency", latency.to_json()},
+          {"warm_up_ms", warm_up_ms}, {"input", input_counters}};
 }
 
 std::string RunStats::to_text() const {
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof line, "%lld frames in %.2f s (%.1f fps), %lld skipped%s; latency p50 %.1f ms, p95 %.1f ms, max %.1f ms\n",
-                static_cast<long long>(frames), wall_s, fps(), static_cast<long long>(skipped),
-                interrupted ? ", interrupted" : "", latency.p50_ms, latency.p95_ms, latency.max_ms);
+  std::snprintf(
+      line, sizeof line,
+      "%lld frames in %.2f s (%.1f fps), %lld skipped%s; latency p50 %.1f ms, p95 %.1f ms, max %.1f ms\n",
+      static_cast<long long>(frames), wall_s, fps(), static_cast<long long>(skipped),
+      interrupted ? ", interrupted" : "", latency.p50_ms, latency.p95_ms, latency.max_ms);
   out += line;
   for (const auto& [key, value] : input_counters.items()) out += "  " + key + ": " + value.dump() + "\n";
   std::snprintf(line, sizeof line, "  %-24s %8s %8s %8s %8s  (ms)\n", "stage", "mean", "p50", "p95", "max");
@@ -140,7 +142,10 @@ std::string RunStats::to_text() const {
 
 Pipeline::Pipeline(std::unique_ptr<Input> input, std::vector<std::unique_ptr<Stage>> stages,
                    std::vector<std::unique_ptr<Sink>> sinks, PipelineOptions options)
-    : input_(std::move(input)), stages_(std::move(stages)), sinks_(std::move(sinks)), options_(std::move(options)) {}
+    : input_(std::move(input)),
+      stages_(std::move(stages)),
+      sinks_(std::move(sinks)),
+      options_(std::move(options)) {}
 Pipeline::~Pipeline() = default;
 
 RunStats Pipeline::run() {
@@ -156,72 +161,84 @@ RunStats Pipeline::run() {
 
   std::exception_ptr failure;
   try {
-    tbb::parallel_pipeline(
-        std::max<std::size_t>(1, options_.max_in_flight),
-        tbb::make_filter<void, std::shared_ptr<FrameData>>(
-            tbb::filter_mode::serial_in_order,
-            [&](tbb::flow_control& control) -> std::shared_ptr<FrameData> {
-              while (true) {
-                if ((options_.max_frames >= 0 && delivered >= options_.max_frames) ||
-                    (options_.should_stop && options_.should_stop())) {
-                  stats.interrupted = options_.should_stop && options_.should_stop();
-                  control.stop();
-                  return nullptr;
-                }
-                const Clock::time_point read_start = Clock::now();
-                Input::Result r = input_->next();
-                if (r.kind == Input::Result::Kind::End) {
-                  control.stop();
-                  return nullptr;
-                }
-                if (r.kind == Input::Result::Kind::Skipped) {
-                  ++stats.skipped;
-                  if (stats.skip_reasons.size() < kMaxReasons) stats.skip_reasons.push_back(r.reason);
-                  if (options_.on_skip) options_.on_skip(r.reason);
-                  continue;
-                }
-                const double read_ms = ms_between(read_start, Clock::now());
-                if (options_.realtime) pacer.wait(r.eyes.front().frame.timestamp);
-                auto frame = std::make_shared<FrameData>();
-                frame->index = delivered++;
-                frame->timestamp = r.eyes.front().frame.timestamp;
-                frame->eyes = std::move(r.eyes);
-                frame->arrival = Clock::now();
-                frame->stage_ms.assign(stages_.size() + 2, 0.0);
-                frame->stage_ms[0] = read_ms;
-                frame->prepared.resize(sinks_.size());
-                return frame;
-              }
-            }) &
-            tbb::make_filter<std::shared_ptr<FrameData>, std::shared_ptr<FrameData>>(
-                tbb::filter_mode::parallel,
-                [&](std::shared_ptr<FrameData> frame) {
-                  for (std::size_t s = 0; s < stages_.size(); ++s) {
-                    const Clock::time_point t = Clock::now();
-                    stages_[s]->process(*frame);
-                    frame->stage_ms[s + 1] = ms_between(t, Clock::now());
-                  }
-                  const Clock::time_point t = Clock::now();
-                  for (std::size_t k = 0; k < sinks_.size(); ++k) frame->prepared[k] = sinks_[k]->prepare(*frame);
-                  frame->stage_ms.back() = ms_between(t, Clock::now());
-                  return frame;
-                }) &
-            tbb::make_filter<std::shared_ptr<FrameData>, void>(
-                tbb::filter_mode::serial_in_order, [&](std::shared_ptr<FrameData> frame) {
-                  const Clock::time_point t = Clock::now();
-                  for (std::size_t k = 0; k < sinks_.size(); ++k) sinks_[k]->write(*frame, frame->prepared[k]);
-                  const Clock::time_point done = Clock::now();
-                  frame->stage_ms.back() += ms_between(t, done);
-                  latencies.push_back(ms_between(frame->arrival, done));
-                  for (std::size_t s = 0; s < samples.size(); ++s) samples[s].push_back(frame->stage_ms[s]);
-                  for (const auto& eye : frame->eyes) {
-                    for (std::size_t f = 0; f < eye.detections.size() && f < filter_samples.size(); ++f) {
-                      filter_samples[f].push_back(eye.detections[f].run_ms);
-                    }
-                  }
-                  ++stats.frames;
-                  if (options_.on_frame) options_.on_frame(stats.frames);
-                }));
+    tbb::parallel_pipeline(std::max<std::size_t>(1, options_.max_in_flight),
+                           tbb::make_filter<void, std::shared_ptr<FrameData>>(
+                               tbb::filter_mode::serial_in_order,
+                               [&](tbb::flow_control& control) -> std::shared_ptr<FrameData> {
+                                 while (true) {
+                                   if ((options_.max_frames >= 0 && delivered >= options_.max_frames) ||
+                                       (options_.should_stop && options_.should_stop())) {
+                                     stats.interrupted = options_.should_stop && options_.should_stop();
+                                     control.stop();
+                                     return nullptr;
+                                   }
+                                   const Clock::time_point read_start = Clock::now();
+                                   Input::Result r = input_->next();
+                                   if (r.kind == Input::Result::Kind::End) {
+                                     control.stop();
+                                     return nullptr;
+                                   }
+                                   if (r.kind == Input::Result::Kind::Skipped) {
+                                     ++stats.skipped;
+                                     if (stats.skip_reasons.size() < kMaxReasons)
+                                       stats.skip_reasons.push_back(r.reason);
+                                     if (options_.on_skip) options_.on_skip(r.reason);
+                                     continue;
+                                   }
+                                   const double read_ms = ms_between(read_start, Clock::now());
+                                   if (options_.warm_up && delivered == 0) {
+                                     const Clock::time_point warm_start = Clock::now();
+                                     FrameData warm;
+                                     for (const auto& eye : r.eyes)
+                                       warm.eyes.push_back({eye.eye, eye.frame, {}, {}});
+                                     for (auto& stage : stages_) stage->warm_up(warm);
+                                     stats.warm_up_ms = ms_between(warm_start, Clock::now());
+                                   }
+                                   if (options_.realtime) pacer.wait(r.eyes.front().frame.timestamp);
+                                   auto frame = std::make_shared<FrameData>();
+                                   frame->index = delivered++;
+                                   frame->timestamp = r.eyes.front().frame.timestamp;
+                                   frame->eyes = std::move(r.eyes);
+                                   frame->arrival = Clock::now();
+                                   frame->stage_ms.assign(stages_.size() + 2, 0.0);
+                                   frame->stage_ms[0] = read_ms;
+                                   frame->prepared.resize(sinks_.size());
+                                   return frame;
+                                 }
+                               }) &
+                               tbb::make_filter<std::shared_ptr<FrameData>, std::shared_ptr<FrameData>>(
+                                   tbb::filter_mode::parallel,
+                                   [&](std::shared_ptr<FrameData> frame) {
+                                     for (std::size_t s = 0; s < stages_.size(); ++s) {
+                                       const Clock::time_point t = Clock::now();
+                                       stages_[s]->process(*frame);
+                                       frame->stage_ms[s + 1] = ms_between(t, Clock::now());
+                                     }
+                                     const Clock::time_point t = Clock::now();
+                                     for (std::size_t k = 0; k < sinks_.size(); ++k)
+                                       frame->prepared[k] = sinks_[k]->prepare(*frame);
+                                     frame->stage_ms.back() = ms_between(t, Clock::now());
+                                     return frame;
+                                   }) &
+                               tbb::make_filter<std::shared_ptr<FrameData>, void>(
+                                   tbb::filter_mode::serial_in_order, [&](std::shared_ptr<FrameData> frame) {
+                                     const Clock::time_point t = Clock::now();
+                                     for (std::size_t k = 0; k < sinks_.size(); ++k)
+                                       sinks_[k]->write(*frame, frame->prepared[k]);
+                                     const Clock::time_point done = Clock::now();
+                                     frame->stage_ms.back() += ms_between(t, done);
+                                     latencies.push_back(ms_between(frame->arrival, done));
+                                     for (std::size_t s = 0; s < samples.size(); ++s)
+                                       samples[s].push_back(frame->stage_ms[s]);
+                                     for (const auto& eye : frame->eyes) {
+                                       for (std::size_t f = 0;
+                                            f < eye.detections.size() && f < filter_samples.size(); ++f) {
+                                         filter_samples[f].push_back(eye.detections[f].run_ms);
+                                       }
+                                     }
+                                     ++stats.frames;
+                                     if (options_.on_frame) options_.on_frame(stats.frames);
+                                   }));
   } catch (...) {
     failure = std::current_exception();
   }
@@ -237,7 +254,8 @@ RunStats Pipeline::run() {
 
   stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   stats.stages.emplace_back("input", summarise(samples[0]));
-  for (std::size_t s = 0; s < stages_.size(); ++s) stats.stages.emplace_back(stages_[s]->name(), summarise(samples[s + 1]));
+  for (std::size_t s = 0; s < stages_.size(); ++s)
+    stats.stages.emplace_back(stages_[s]->name(), summarise(samples[s + 1]));
   stats.stages.emplace_back("sinks", summarise(samples.back()));
   for (std::size_t f = 0; f < filter_samples.size(); ++f) {
     stats.filters.emplace_back(options_.filter_names[f], summarise(filter_samples[f]));

@@ -1,11 +1,9 @@
 // Masks as PNG files, and the processed stream as a yarpdatadumper recording.
 #include <cgpip/dataset.hpp>
-
-#include <opencv2/imgcodecs.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "icv/sinks.hpp"
 
@@ -74,8 +72,8 @@ class RecordSink final : public Sink {
         eyes_.push_back(std::make_unique<hw::DataDumperWriter>(dir / eye, hw::DataDumperWriter::Type::Image,
                                                                "/icv-run/" + eye));
       }
-      detections_ = std::make_unique<hw::DataDumperWriter>(dir / "detections", hw::DataDumperWriter::Type::Bottle,
-                                                           "/icv-run/detections:o");
+      detections_ = std::make_unique<hw::DataDumperWriter>(
+          dir / "detections", hw::DataDumperWriter::Type::Bottle, "/icv-run/detections:o");
     } catch (const hw::SourceError& e) {
       throw cgpip::InputError(std::string("--record: ") + e.what());
     }

@@ -1,12 +1,11 @@
 // Channels, filters and blobs as pipeline stages; work inside a frame is spread with TBB.
 #include "icv/stages.hpp"
 
-#include <cgpip/dataset.hpp>
-
-#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
+#include <cgpip/dataset.hpp>
 #include <chrono>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 namespace icv {
@@ -74,7 +73,8 @@ class BlobsStage final : public Stage {
     for (auto& eye : frame.eyes) {
       for (auto& d : eye.detections) all.push_back(&d);
     }
-    tbb::parallel_for(std::size_t{0}, all.size(), [&](std::size_t j) { all[j]->blobs = find_blobs(all[j]->mask, options_); });
+    tbb::parallel_for(std::size_t{0}, all.size(),
+                      [&](std::size_t j) { all[j]->blobs = find_blobs(all[j]->mask, options_); });
   }
 
  private:
@@ -83,8 +83,12 @@ class BlobsStage final : public Stage {
 
 }  // namespace
 
-std::unique_ptr<Stage> make_channels_stage(FilterSet filters) { return std::make_unique<ChannelsStage>(std::move(filters)); }
-std::unique_ptr<Stage> make_filters_stage(FilterSet filters) { return std::make_unique<FiltersStage>(std::move(filters)); }
+std::unique_ptr<Stage> make_channels_stage(FilterSet filters) {
+  return std::make_unique<ChannelsStage>(std::move(filters));
+}
+std::unique_ptr<Stage> make_filters_stage(FilterSet filters) {
+  return std::make_unique<FiltersStage>(std::move(filters));
+}
 std::unique_ptr<Stage> make_blobs_stage(BlobOptions options) { return std::make_unique<BlobsStage>(options); }
 
 }  // namespace icv
