@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev libcli11-dev \
-        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
+        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev chromium
 DEMO := out/demo
 
 .PHONY: all deps build test demo bench sanitize format clean

@@ -13,3 +13,10 @@ icv_add_tool(cgpip-score cgpip_score.cpp)
 icv_add_tool(cgpip-prune cgpip_prune.cpp icv_codegen)
 icv_add_tool(cgpip-emit cgpip_emit.cpp icv_codegen)
 icv_add_tool(icv-run icv_run.cpp icv_pipeline)
+
+# cgpip-bench: its logic (scoring, suites, gates, reports) is a library the tests link too.
+add_library(icv_bench STATIC bench/score.cpp bench/suite.cpp bench/gates.cpp bench/reports.cpp bench/html_report.cpp
+  bench/svg.cpp)
+target_include_directories(icv_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(icv_bench PUBLIC icv_pipeline icv_codegen cgpip TBB::tbb)
+icv_add_tool(cgpip-bench cgpip_bench.cpp icv_bench)

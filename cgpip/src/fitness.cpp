@@ -55,4 +55,17 @@ Counts count_binary(const cv::Mat& prediction8, const cv::Mat& mask8) {
   return c;
 }
 
+Metrics metrics(const Counts& c) {
+  const auto ratio = [](std::int64_t num, std::int64_t den, bool vacuous) {
+    return den == 0 ? (vacuous ? 1.0 : 0.0) : static_cast<double>(num) / static_cast<double>(den);
+  };
+  Metrics m;
+  m.mcc = mcc(c);
+  m.iou = ratio(c.tp, c.tp + c.fp + c.fn, true);
+  m.f1 = ratio(2 * c.tp, 2 * c.tp + c.fp + c.fn, true);
+  m.precision = ratio(c.tp, c.tp + c.fp, c.fn == 0);
+  m.recall = ratio(c.tp, c.tp + c.fn, c.fp == 0);
+  return m;
+}
+
 }  // namespace cgpip

@@ -45,3 +45,41 @@ TEST(Counts, ThresholdIsStrict) {
 }
 
 }  // namespace
+
+TEST(Metrics, IouF1PrecisionRecallOfKnownCounts) {
+  cgpip::Counts c;
+  c.tp = 30;
+  c.fp = 10;
+  c.fn = 20;
+  c.tn = 940;
+  const cgpip::Metrics m = cgpip::metrics(c);
+  EXPECT_DOUBLE_EQ(m.iou, 30.0 / 60.0);
+  EXPECT_DOUBLE_EQ(m.f1, 60.0 / 90.0);
+  EXPECT_DOUBLE_EQ(m.precision, 30.0 / 40.0);
+  EXPECT_DOUBLE_EQ(m.recall, 30.0 / 50.0);
+  EXPECT_DOUBLE_EQ(m.mcc, cgpip::mcc(c));
+}
+
+TEST(Metrics, EmptyTruthAndEmptyPrediction) {
+  cgpip::Counts nothing;
+  nothing.tn = 100;  // no object, none found: perfect
+  const auto a = cgpip::metrics(nothing);
+  EXPECT_EQ(a.iou, 1.0);
+  EXPECT_EQ(a.f1, 1.0);
+  EXPECT_EQ(a.precision, 1.0);
+  EXPECT_EQ(a.recall, 1.0);
+  cgpip::Counts missed;
+  missed.fn = 5;
+  missed.tn = 95;  // an object, none found
+  const auto b = cgpip::metrics(missed);
+  EXPECT_EQ(b.iou, 0.0);
+  EXPECT_EQ(b.precision, 0.0);
+  EXPECT_EQ(b.recall, 0.0);
+  cgpip::Counts false_alarm;
+  false_alarm.fp = 5;
+  false_alarm.tn = 95;  // no object, something found
+  const auto c = cgpip::metrics(false_alarm);
+  EXPECT_EQ(c.precision, 0.0);
+  EXPECT_EQ(c.recall, 0.0);
+  EXPECT_EQ(c.iou, 0.0);
+}

@@ -23,6 +23,13 @@ struct Counts {
 // MCC = (TP*TN - FP*FN) / sqrt((TP+FP)(TP+FN)(TN+FP)(TN+FN)), 0 when the denominator is 0.
 double mcc(const Counts& c);
 
+// The usual segmentation figures of some counts. A ratio whose denominator is 0 is 1 when the truth
+// has nothing the ratio could miss (no object to find, nothing found) and 0 otherwise.
+struct Metrics {
+  double mcc = 0.0, iou = 0.0, f1 = 0.0, precision = 0.0, recall = 0.0;
+};
+Metrics metrics(const Counts& c);
+
 // Fitness f = 1 - |MCC|: lower is better, 0 is perfect.
 inline double fitness_from_mcc(double m) { return 1.0 - (m < 0 ? -m : m); }
 

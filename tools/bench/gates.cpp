@@ -1,0 +1,85 @@
+// Gates: minimum MCC, maximum ms a frame, and no regression against an earlier report.
+#include <cstdio>
+#include <map>
+
+#include "bench/bench.hpp"
+
+namespace icv_bench {
+namespace {
+
+std::string fixed(double v, int digits = 3) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
+  return buffer;
+}
+
+// The figures a gate looks at: test MCC (suite: the median over seeds) and ms a frame.
+struct Figures {
+  bool ok = false;
+  double mcc = 0.0, ms = 0.0;
+};
+
+Figures figures(const nlohmann::json& item, bool score) {
+  if (score) return {true, item["pooled"]["mcc"].get<double>(), item["ms_per_frame"].get<double>()};
+  if (item.value("status", "") != "ok" || item["runs"].empty()) return {};
+  return {true, item["summary"]["test_mcc"]["median"].get<double>(),
+          item["summary"]["ms_per_frame"]["median"].get<double>()};
+}
+
+std::string key_of(const nlohmann::json& item) {
+  return item.contains("key") ? item["key"].get<std::string>() : item["name"].get<std::string>();
+}
+
+}  // namespace
+
+bool apply_gates(nlohmann::json& report, const Gates& gates) {
+  const bool score = report.value("kind", "") == "score";
+  nlohmann::json& items = score ? report["filters"] : report["tasks"];
+  std::map<std::string, Figures> old;
+  if (gates.against) {
+    const auto& doc = *gates.against;
+    const bool old_score = doc.value("kind", "") == "score";
+    const char* list = old_score ? "filters" : "tasks";
+    if (doc.contains(list)) {
+      for (const auto& item : doc[list]) old[key_of(item)] = figures(item, old_score);
+    }
+  }
+  nlohmann::json failures = nlohmann::json::array();
+  for (auto& item : items) {
+    const std::string key = key_of(item);
+    const Figures now = figures(item, score);
+    nlohmann::json mine = nlohmann::json::array();
+    if (!now.ok) {
+      mine.push_back(key + ": failed, no figures to gate");
+    } else {
+      if (gates.min_mcc && now.mcc < *gates.min_mcc) {
+        mine.push_back(key + ": test MCC " + fixed(now.mcc) + " < --min-mcc " + fixed(*gates.min_mcc));
+      }
+      if (gates.max_ms && now.ms > *gates.max_ms) {
+        mine.push_back(key + ": " + fixed(now.ms, 2) + " ms/frame > --max-ms " + fixed(*gates.max_ms, 2));
+      }
+      if (gates.against) {
+        const auto it = old.find(key);
+        if (it != old.end() && it->second.ok && now.mcc < it->second.mcc - gates.tolerance) {
+          mine.push_back(key + ": test MCC " + fixed(now.mcc) + " < " + fixed(it->second.mcc) + " - " +
+                         fixed(gates.tolerance) + " in " + gates.against_file);
+        }
+      }
+    }
+    if (!mine.empty()) {
+      item["gate_failures"] = mine;
+      for (const auto& f : mine) failures.push_back(f);
+    }
+  }
+  const bool passed = failures.empty();
+  report["gates"] = {{"passed", passed}, {"failures", failures}};
+  if (gates.min_mcc) report["gates"]["min_mcc"] = *gates.min_mcc;
+  if (gates.max_ms) report["gates"]["max_ms"] = *gates.max_ms;
+  if (gates.against) {
+    report["gates"]["against"] = gates.against_file;
+    report["gates"]["tolerance"] = gates.tolerance;
+  }
+  return passed;
+}
+
+}  // namespace icv_bench

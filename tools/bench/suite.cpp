@@ -1,0 +1,283 @@
+// cgpip-bench suite: evolve, prune and score every task of a suite, with baselines.
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cgpip/baselines.hpp>
+#include <cgpip/evaluate.hpp>
+#include <cgpip/evolve.hpp>
+#include <cgpip/genome.hpp>
+#include <chrono>
+#include <icv/prune.hpp>
+#include <set>
+
+#include "bench/bench.hpp"
+
+namespace icv_bench {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::vector<cgpip::PairPath> pairs_of(const nlohmann::json& list, const fs::path& base,
+                                      const std::string& where) {
+  if (!list.is_array() || list.empty())
+    throw cgpip::InputError(where + ": expected a non-empty list of pairs");
+  std::vector<cgpip::PairPath> out;
+  for (const auto& p : list) {
+    if (!p.is_object() || !p.contains("image") || !p.contains("mask") || !p["image"].is_string() ||
+        !p["mask"].is_string()) {
+      throw cgpip::InputError(where + ": each pair needs \"image\" and \"mask\" paths");
+    }
+    out.push_back({base / p["image"].get<std::string>(), base / p["mask"].get<std::string>()});
+  }
+  return out;
+}
+
+nlohmann::json pair_list(const std::vector<cgpip::PairPath>& pairs) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& p : pairs) {
+    out.push_back({{"image", fs::absolute(p.image).lexically_normal().string()},
+                   {"mask", fs::absolute(p.mask).lexically_normal().string()}});
+  }
+  return out;
+}
+
+nlohmann::json spread(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double median = n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+  return {{"median", median}, {"min", n ? v.front() : 0.0}, {"max", n ? v.back() : 0.0}};
+}
+
+// Scored in parallel over the images; pooled and per-image rows in image order.
+cgpip::Counts pooled_counts(const cgpip::LoadedGenome& g, const std::vector<cgpip::LabelledImage>& images,
+                            nlohmann::json* rows, const std::vector<cgpip::PairPath>* paths) {
+  std::vector<cgpip::Counts> counts(images.size());
+  tbb::parallel_for(std::size_t{0}, images.size(), [&](std::size_t i) {
+    counts[i] = cgpip::count_binary(cgpip::apply_filter(g, images[i].image), images[i].mask);
+  });
+  cgpip::Counts total;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    total += counts[i];
+    if (rows) {
+      rows->push_back({{"image", fs::absolute((*paths)[i].image).lexically_normal().string()},
+                       {"mask", fs::absolute((*paths)[i].mask).lexically_normal().string()},
+                       {"metrics", metrics_json(counts[i])}});
+    }
+  }
+  return total;
+}
+
+nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteOptions& options) {
+  const auto train = cgpip::load_pairs(task.train, task.max_side);
+  const auto test = cgpip::load_pairs(task.test, task.max_side);
+  cgpip::require_both_classes(train, "task " + task.key + ": the training pairs");
+  nlohmann::json runs = nlohmann::json::array();
+  std::vector<double> test_mccs, train_mccs, ms;
+  for (const std::uint64_t seed : protocol.seeds) {
+    if (options.interrupt && options.interrupt->load()) break;
+    if (options.progress) options.progress(task.key + ": evolving, seed " + std::to_string(seed));
+    cgpip::EvolveConfig config;
+    config.seed = seed;
+    config.threads = protocol.threads;
+    config.time_budget = protocol.time_budget;
+    config.max_evals = protocol.max_evals;
+    const cgpip::TrainingSet set = cgpip::make_training_set(train, cgpip::AugmentConfig{}, seed);
+    cgpip::Evolution evolution(set, config);
+    nlohmann::json curve = nlohmann::json::array();
+    evolution.run(
+        [&](const cgpip::SyncRecord& r) {
+          curve.push_back({r.evaluations, r.best_fitness});
+        },
+        options.interrupt);
+    cgpip::LoadedGenome winner{evolution.best(), task.max_side, evolution.best_evaluation().fitness,
+                               evolution.best_evaluation().mcc};
+    // Pruned against the training images themselves (no augmentation): same masks, fewer nodes.
+    const cgpip::TrainingSet plain = cgpip::make_training_set(train, cgpip::AugmentConfig{.copies = 0}, 0);
+    const auto pruned = icv::codegen::prune(winner, plain, {});
+    cgpip::LoadedGenome small = winner;
+    small.genome = pruned.genome;
+    small.mcc = pruned.mcc_after;
+    nlohmann::json rows = nlohmann::json::array();
+    const cgpip::Counts train_counts = pooled_counts(small, train, nullptr, nullptr);
+    const cgpip::Counts test_counts = pooled_counts(small, test, &rows, &task.test);
+    std::vector<cv::Mat> frames;
+    for (const auto& li : test) frames.push_back(li.image);
+    const double ms_per_frame = icv::codegen::median_ms_per_frame(small, frames, 3);
+    cgpip::GenomeInfo info;
+    info.max_side = small.max_side;
+    info.fitness = small.fitness;
+    info.mcc = small.mcc;
+    info.seed = seed;
+    info.evaluations = evolution.stats().evaluations;
+    runs.push_back({{"seed", seed},
+                    {"evaluations", evolution.stats().evaluations},
+                    {"seconds", evolution.stats().wall_seconds},
+                    {"active_nodes", pruned.active_before},
+                    {"pruned_nodes", pruned.active_after},
+                    {"train", metrics_json(train_counts)},
+                    {"test", metrics_json(test_counts)},
+                    {"ms_per_frame", ms_per_frame},
+                    {"images", rows},
+                    {"curve", curve},
+                    {"genome", cgpip::genome_to_json(small.genome, info)}});
+    test_mccs.push_back(cgpip::mcc(test_counts));
+    train_mccs.push_back(cgpip::mcc(train_counts));
+    ms.push_back(ms_per_frame);
+  }
+  nlohmann::json out = {
+      {"key", task.key},
+      {"status", "ok"},
+      {"max_side", task.max_side},
+      {"train", pair_list(task.train)},
+      {"test", pair_list(task.test)},
+      {"runs", runs},
+      {"summary",
+       {{"test_mcc", spread(test_mccs)}, {"train_mcc", spread(train_mccs)}, {"ms_per_frame", spread(ms)}}}};
+  // The run whose test MCC is the median (the lower middle one for an even count) stands for the task.
+  std::vector<std::size_t> order(test_mccs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return test_mccs[a] < test_mccs[b]; });
+  out["best_run"] = order.empty() ? 0 : order[(order.size() - 1) / 2];
+
+  if (protocol.baselines) {
+    if (options.progress) options.progress(task.key + ": baselines");
+    const Clock::time_point start = Clock::now();
+    nlohmann::json baselines = nlohmann::json::array();
+    for (const auto& b : cgpip::run_baselines(train, test, cgpip::BaselineOptions{})) {
+      baselines.push_back({{"name", b.name},
+                           {"detail", b.detail},
+                           {"train_mcc", b.train_mcc},
+                           {"test", metrics_json(b.test)},
+                           {"seconds", b.seconds}});
+    }
+    out["baselines"] = baselines;
+    out["baseline_seconds"] = seconds_since(start);
+  }
+  return out;
+}
+
+}  // namespace
+
+Suite load_suite(const fs::path& file) {
+  const nlohmann::json j = cgpip::read_json_file(file, "suite");
+  const std::string where = file.string();
+  if (!j.is_object() || j.value("format", "") != "cgpip-bench-suite") {
+    throw cgpip::InputError(where + ": not a cgpip-bench suite (\"format\": \"cgpip-bench-suite\" missing)");
+  }
+  if (j.value("version", 0) != 1) throw cgpip::InputError(where + ": unsupported suite version (expected 1)");
+  Suite suite;
+  suite.file = file;
+  suite.name = j.value("name", file.stem().string());
+  const fs::path base = file.parent_path();
+  try {
+    if (j.contains("protocol")) {
+      const auto& p = j.at("protocol");
+      Protocol& pr = suite.protocol;
+      pr.time_budget = p.value("time_budget", pr.time_budget);
+      pr.max_evals = p.value("max_evals", pr.max_evals);
+      pr.seeds = p.value("seeds", pr.seeds);
+      pr.threads = p.value("threads", pr.threads);
+      pr.max_side = p.value("max_side", pr.max_side);
+      pr.baselines = p.value("baselines", pr.baselines);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw cgpip::InputError(where + ": malformed protocol (" + e.what() + ")");
+  }
+  const Protocol& pr = suite.protocol;
+  if (pr.seeds.empty()) throw cgpip::InputError(where + ": protocol.seeds is empty");
+  if (pr.time_budget < 0 || (pr.time_budget == 0 && pr.max_evals < 0)) {
+    throw cgpip::InputError(where + ": protocol needs a time_budget > 0 or max_evals >= 0");
+  }
+  if (pr.threads < 0 || pr.max_side < 0)
+    throw cgpip::InputError(where + ": protocol threads and max_side must be >= 0");
+  if (!j.contains("tasks") || !j["tasks"].is_array() || j["tasks"].empty()) {
+    throw cgpip::InputError(where + ": \"tasks\" must be a non-empty list");
+  }
+  std::set<std::string> keys;
+  for (const auto& t : j["tasks"]) {
+    if (!t.is_object() || !t.contains("key") || !t["key"].is_string() ||
+        t["key"].get<std::string>().empty()) {
+      throw cgpip::InputError(where + ": every task needs a \"key\"");
+    }
+    Task task;
+    task.key = t["key"].get<std::string>();
+    if (!keys.insert(task.key).second)
+      throw cgpip::InputError(where + ": task key " + task.key + " is given twice");
+    const std::string at = where + ": task " + task.key;
+    task.max_side = t.value("max_side", pr.max_side);
+    if (t.contains("dataset")) {
+      if (!t["dataset"].is_string()) throw cgpip::InputError(at + ": \"dataset\" must be a path");
+      const cgpip::Manifest m = cgpip::load_manifest(base / t["dataset"].get<std::string>());
+      task.train = m.train;
+      task.test = m.test;
+    } else {
+      if (!t.contains("train") || !t.contains("test")) {
+        throw cgpip::InputError(at + ": give \"dataset\" or both \"train\" and \"test\"");
+      }
+      task.train = pairs_of(t["train"], base, at + " train");
+      task.test = pairs_of(t["test"], base, at + " test");
+    }
+    if (task.train.empty() || task.test.empty())
+      throw cgpip::InputError(at + ": needs training and test pairs");
+    suite.tasks.push_back(std::move(task));
+  }
+  return suite;
+}
+
+nlohmann::json run_suite(const Suite& suite, const SuiteOptions& options) {
+  std::vector<const Task*> chosen;
+  for (const auto& key : options.only) {
+    const auto it =
+        std::find_if(suite.tasks.begin(), suite.tasks.end(), [&](const Task& t) { return t.key == key; });
+    if (it == suite.tasks.end()) {
+      std::string known;
+      for (const auto& t : suite.tasks) known += (known.empty() ? "" : ", ") + t.key;
+      throw cgpip::InputError("--task " + key + ": no such task in " + suite.file.string() +
+                              " (tasks: " + known + ")");
+    }
+  }
+  for (const auto& t : suite.tasks) {
+    if (options.only.empty() ||
+        std::find(options.only.begin(), options.only.end(), t.key) != options.only.end()) {
+      chosen.push_back(&t);
+    }
+  }
+  const Clock::time_point start = Clock::now();
+  nlohmann::json tasks = nlohmann::json::array();
+  double baseline_seconds = 0.0;
+  for (const Task* task : chosen) {
+    if (options.interrupt && options.interrupt->load()) break;
+    try {
+      tasks.push_back(run_task(*task, suite.protocol, options));
+      baseline_seconds += tasks.back().value("baseline_seconds", 0.0);
+    } catch (const std::exception& e) {
+      // A task that fails is reported; the others still run.
+      tasks.push_back({{"key", task->key},
+                       {"status", "failed"},
+                       {"error", e.what()},
+                       {"max_side", task->max_side},
+                       {"train", pair_list(task->train)},
+                       {"test", pair_list(task->test)},
+                       {"runs", nlohmann::json::array()}});
+      if (options.progress) options.progress(task->key + ": failed: " + e.what());
+    }
+  }
+  const Protocol& p = suite.protocol;
+  return {{"suite", {{"name", suite.name}, {"file", fs::absolute(suite.file).lexically_normal().string()}}},
+          {"protocol",
+           {{"time_budget", p.time_budget},
+            {"max_evals", p.max_evals},
+            {"seeds", p.seeds},
+            {"threads", p.threads},
+            {"max_side", p.max_side},
+            {"baselines", p.baselines}}},
+          {"tasks", tasks},
+          {"seconds", seconds_since(start)},
+          {"baseline_seconds", baseline_seconds}};
+}
+
+}  // namespace icv_bench
