@@ -5,6 +5,8 @@ CMAKE_FLAGS ?=
 DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev libcli11-dev \
         nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev chromium
 DEMO := out/demo
+# The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
+UNIT_TESTS := test_cgpip test_runtime test_hardware
 
 .PHONY: all deps build test demo bench sanitize format clean
 
@@ -44,7 +46,7 @@ bench: deps build
 # The unit tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 sanitize: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DICV_SANITIZE=ON -DICV_BUILD_BENCH=OFF
-	cmake --build build-asan -j$(JOBS)
+	cmake --build build-asan -j$(JOBS) --target $(UNIT_TESTS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j$(JOBS) -L unit
 
 format:

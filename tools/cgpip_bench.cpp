@@ -34,7 +34,8 @@ void add_outputs(CLI::App& app, Outputs& o) {
                  "Gate: an earlier --json report; fail on a test MCC drop beyond --tolerance");
   app.add_option("--tolerance", o.tolerance, "Allowed test MCC drop against --against (default 0.02)")
       ->check(CLI::Range(0.0, 2.0));
-  app.add_flag("--quiet,-q", o.quiet, "No progress on stderr");
+  app.add_flag("--quiet,-q", o.quiet,
+               "No progress (shown when stderr is a terminal) or gate messages on stderr");
 }
 
 void check_outputs(const Outputs& o) {
@@ -75,6 +76,13 @@ int finish(nlohmann::json& report, const Outputs& o) {
   emit(o.html, icv_bench::render_html(report));
   const bool any_output = !o.json.empty() || !o.junit.empty() || !o.html.empty() || !o.markdown.empty();
   emit(any_output ? o.markdown : "-", icv_bench::render_markdown(report));
+  if (!o.quiet && report.contains("tasks")) {
+    for (const auto& t : report["tasks"]) {
+      if (t["status"] != "ok")
+        std::cerr << "cgpip-bench: task " << t["key"].get<std::string>()
+                  << " failed: " << t.value("error", "") << "\n";
+    }
+  }
   if (!o.quiet && report.contains("gates")) {
     for (const auto& f : report["gates"]["failures"])
       std::cerr << "cgpip-bench: gate failed: " << f.get<std::string>() << "\n";
@@ -158,8 +166,9 @@ int main(int argc, char** argv) {
     icv_bench::SuiteOptions options;
     options.only = only;
     options.interrupt = &g_interrupted;
-    if (!suite_out.quiet)
+    if (!suite_out.quiet && icv_tools::stderr_is_terminal()) {
       options.progress = [](const std::string& line) { std::cerr << "cgpip-bench: " << line << "\n"; };
+    }
     std::signal(SIGINT, on_sigint);
     nlohmann::json report = header("suite");
     report.update(icv_bench::run_suite(s, options));

@@ -43,3 +43,9 @@ tests/perf/run_emitted_perf.sh "$build" "${EMIT_GENOME:-$out/throughput-1.json}"
 
 echo "== icv-run: four filters on a 640x480 stereo stream"
 tests/perf/run_icv_run_perf.sh "$build" "$out/icv-run"
+
+echo "== cgpip-bench: the ../shared suite, 60 s a task, one seed, two threads (baselines timed apart)"
+/usr/bin/time -f "suite wall %e s" "$bin/cgpip-bench" suite datasets/suites/shared.json --quiet \
+  --json "$out/suite.json" --markdown "$out/suite.md" --junit "$out/suite.xml" --html "$out/suite.html" || true
+cat "$out/suite.md"
+python3 -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"suite: {len(r['tasks'])} tasks in {r['seconds']:.0f} s, of which baselines {r['baseline_seconds']:.0f} s\")" "$out/suite.json"
