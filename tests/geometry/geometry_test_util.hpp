@@ -19,11 +19,13 @@ inline double uniform(std::mt19937& rng, double lo, double hi) {
 inline g::Encoders random_encoders(std::mt19937& rng, g::HeadVersion version = g::HeadVersion::v1) {
   const auto& chain = g::eye_chain(version, g::Eye::left);
   auto within = [&](int link) {
-    return uniform(rng, chain[static_cast<std::size_t>(link)].min_deg, chain[static_cast<std::size_t>(link)].max_deg);
+    return uniform(rng, chain[static_cast<std::size_t>(link)].min_deg,
+                   chain[static_cast<std::size_t>(link)].max_deg);
   };
   g::Encoders e;
   e.torso_deg << within(2), within(1), within(0);  // yaw, roll, pitch
-  e.head_deg << within(3), within(4), within(5), within(6), uniform(rng, -30.0, 30.0), uniform(rng, 0.0, 15.0);
+  e.head_deg << within(3), within(4), within(5), within(6), uniform(rng, -30.0, 30.0),
+      uniform(rng, 0.0, 15.0);
   return e;
 }
 
@@ -33,7 +35,8 @@ inline g::PinholeCamera typical_camera() {
 }
 
 inline g::StereoCalibration typical_calibration() {
-  return {typical_camera(), g::PinholeCamera(320, 240, 226.0, 227.0, 158.0, 118.0, {-0.38, 0.15, -0.0007, 0.0003}),
+  return {typical_camera(),
+          g::PinholeCamera(320, 240, 226.0, 227.0, 158.0, 118.0, {-0.38, 0.15, -0.0007, 0.0003}),
           std::nullopt, "typical"};
 }
 

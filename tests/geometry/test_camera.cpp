@@ -36,9 +36,10 @@ TEST(Camera, DistortionModelIsOpenCvs) {
 // undistort(distort(p)) == p over the whole image and a margin beyond it, and the other way round
 // for every raw pixel of the image, corners included.
 TEST(Camera, UndistortInvertsDistort) {
-  for (const g::PinholeCamera& cam : {geo_test::typical_camera(), geo_test::typical_camera().scaled_to(640, 480),
-                                      g::PinholeCamera(320, 240, 219.057, 219.028, 174.742, 102.874,
-                                                       {-0.374173, 0.205428, 0.00282356, 0.00270998})}) {
+  for (const g::PinholeCamera& cam :
+       {geo_test::typical_camera(), geo_test::typical_camera().scaled_to(640, 480),
+        g::PinholeCamera(320, 240, 219.057, 219.028, 174.742, 102.874,
+                         {-0.374173, 0.205428, 0.00282356, 0.00270998})}) {
     double worst = 0.0;
     for (double u = -0.1 * cam.width(); u <= 1.1 * cam.width(); u += cam.width() / 40.0) {
       for (double v = -0.1 * cam.height(); v <= 1.1 * cam.height(); v += cam.height() / 30.0) {
@@ -102,7 +103,8 @@ void expect_camera(const g::PinholeCamera& c, int w, int h, double fx, double fy
 TEST(RealIni, IcubMainIcubEyes) {
   ICV_REQUIRE_DATASET(file, "icub-camera-calibration/icub-main/icubEyes.ini");
   const g::StereoCalibration c = g::read_icub_eyes_ini(file);
-  expect_camera(c.left, 320, 240, 219.057, 219.028, 174.742, 102.874, {-0.374173, 0.205428, 0.00282356, 0.00270998});
+  expect_camera(c.left, 320, 240, 219.057, 219.028, 174.742, 102.874,
+                {-0.374173, 0.205428, 0.00282356, 0.00270998});
   expect_camera(c.right, 320, 240, 225.904, 227.041, 157.858, 113.51,
                 {-0.377318, 0.155149, -0.000726514, 0.000317338});
   EXPECT_FALSE(c.hn);
@@ -113,7 +115,8 @@ TEST(RealIni, IcubMainIcubEyes) {
 TEST(RealIni, IcubMain640x480) {
   ICV_REQUIRE_DATASET(file, "icub-camera-calibration/icub-main/icubEyes_640x480.ini");
   const g::StereoCalibration c = g::read_icub_eyes_ini(file);
-  expect_camera(c.right, 640, 480, 446.30787465601099, 448.44778322512855, 313.73434091798771, 224.4691342181579,
+  expect_camera(c.right, 640, 480, 446.30787465601099, 448.44778322512855, 313.73434091798771,
+                224.4691342181579,
                 {-0.32616218659596552, 0.086072743232755614, -0.001835706149853529, -0.001007764102799745});
   expect_camera(c.left, 640, 480, 443.59549, 444.751606, 344.89962, 207.652054,
                 {-0.32121817642921552, 0.081499928514089562, -0.000925993397250783, 2.6147302026114336e-05});
@@ -122,26 +125,32 @@ TEST(RealIni, IcubMain640x480) {
 TEST(RealIni, StereoDisparityHn) {
   ICV_REQUIRE_DATASET(file, "icub-camera-calibration/robots-configuration/iCubErzelli02__icubEyes.ini");
   const g::StereoCalibration c = g::read_icub_eyes_ini(file);
-  expect_camera(c.left, 320, 240, 239.223, 238.714, 149.938, 137.651, {-0.447545, 0.20688, 0.000404799, 0.0019929});
+  expect_camera(c.left, 320, 240, 239.223, 238.714, 149.938, 137.651,
+                {-0.447545, 0.20688, 0.000404799, 0.0019929});
   ASSERT_TRUE(c.hn);
   Eigen::Matrix4d hn;
-  hn << 0.999847, 0.0159663, -0.00708505, -0.0676285, -0.0160708, 0.999759, -0.0149532, 0.00137222, 0.00684459,
-      0.0150648, 0.999863, -0.00620564, 0, 0, 0, 1;
+  hn << 0.999847, 0.0159663, -0.00708505, -0.0676285, -0.0160708, 0.999759, -0.0149532, 0.00137222,
+      0.00684459, 0.0150648, 0.999863, -0.00620564, 0, 0, 0, 1;
   EXPECT_EQ(*c.hn, hn);
   // The translation is about the 68 mm baseline.
-  EXPECT_NEAR(c.hn->block<3, 1>(0, 3).norm(), 0.068, 0.002);
+  const Eigen::Vector3d translation = c.hn->topRightCorner<3, 1>();
+  EXPECT_NEAR(translation.norm(), 0.068, 0.002);
 }
 
 // The data's robot, iCubLugano01: the 2013 calibration scaled to 640x480 is the derived file's.
 TEST(RealIni, Lugano01ScaledTo640x480MatchesTheDerivedFile) {
-  ICV_REQUIRE_DATASET(file, "icub-localisation-leitner/calibration/robots-configuration/"
-                            "2013-03-05_iCubLugano01__conf__icubEyes.ini");
-  ICV_REQUIRE_DATASET(derived, "icub-localisation-leitner/derived/icubEyes_iCubLugano01_640x480_SCALED_DERIVED.ini");
+  ICV_REQUIRE_DATASET(file,
+                      "icub-localisation-leitner/calibration/robots-configuration/"
+                      "2013-03-05_iCubLugano01__conf__icubEyes.ini");
+  ICV_REQUIRE_DATASET(derived,
+                      "icub-localisation-leitner/derived/icubEyes_iCubLugano01_640x480_SCALED_DERIVED.ini");
   const g::StereoCalibration c = g::read_icub_eyes_ini(file);
-  expect_camera(c.right, 320, 240, 243.99, 244.153, 172.624, 132.869, {-0.491524, 0.238139, 0.000163985, 0.00818097});
+  expect_camera(c.right, 320, 240, 243.99, 244.153, 172.624, 132.869,
+                {-0.491524, 0.238139, 0.000163985, 0.00818097});
   const g::StereoCalibration scaled = c.scaled_to(640, 480);
-  const g::StereoCalibration d = g::read_icub_eyes_ini(derived, "CAMERA_CALIBRATION_LEFT_20130305_640x480_SCALED",
-                                                       "CAMERA_CALIBRATION_RIGHT_20130305_640x480_SCALED");
+  const g::StereoCalibration d =
+      g::read_icub_eyes_ini(derived, "CAMERA_CALIBRATION_LEFT_20130305_640x480_SCALED",
+                            "CAMERA_CALIBRATION_RIGHT_20130305_640x480_SCALED");
   for (const g::Eye eye : {g::Eye::left, g::Eye::right}) {
     const g::PinholeCamera &a = scaled[eye], &b = d[eye];
     EXPECT_EQ(a.width(), b.width());

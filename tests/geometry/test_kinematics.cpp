@@ -79,8 +79,8 @@ TEST(EyeChain, DhTransformIsRzTzTxRx) {
 // 0.3469). Half a unit of the last stated digit (v2's z is 0.34685 exactly, which the page rounds up).
 TEST(EyeChain, EyePositionsAtZeroPose) {
   constexpr double kTol = 0.5e-4 + 1e-12;
-  for (const auto& [version, x, z] : {std::tuple{HeadVersion::v1, -0.0628, 0.3408},
-                                      std::tuple{HeadVersion::v2, -0.0564, 0.3469}}) {
+  for (const auto& [version, x, z] :
+       {std::tuple{HeadVersion::v1, -0.0628, 0.3408}, std::tuple{HeadVersion::v2, -0.0564, 0.3469}}) {
     const g::EyePoses poses = g::EyeKinematics(version).eye_poses(g::Encoders{});
     EXPECT_TRUE(poses.violations.empty());
     for (const auto& [pose, y] : {std::pair{poses.left, -0.034}, std::pair{poses.right, 0.034}}) {

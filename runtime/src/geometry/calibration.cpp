@@ -67,7 +67,8 @@ const std::string& value_of(const Section& s, const std::string& name, const std
 }
 
 template <typename T>
-T number(const std::string& text, const std::string& name, const std::string& section, const std::string& key) {
+T number(const std::string& text, const std::string& name, const std::string& section,
+         const std::string& key) {
   T value{};
   const char* begin = text.data();
   const char* end = begin + text.size();
@@ -85,8 +86,12 @@ T number(const std::string& text, const std::string& name, const std::string& se
 
 PinholeCamera camera_from(const Ini& ini, const std::string& name, const std::string& section) {
   const Section& s = section_of(ini, name, section);
-  auto real = [&](const char* key) { return number<double>(value_of(s, name, section, key), name, section, key); };
-  auto integer = [&](const char* key) { return number<int>(value_of(s, name, section, key), name, section, key); };
+  auto real = [&](const char* key) {
+    return number<double>(value_of(s, name, section, key), name, section, key);
+  };
+  auto integer = [&](const char* key) {
+    return number<int>(value_of(s, name, section, key), name, section, key);
+  };
   const int w = integer("w"), h = integer("h");
   const double fx = real("fx"), fy = real("fy"), cx = real("cx"), cy = real("cy");
   const Distortion d{real("k1"), real("k2"), real("p1"), real("p2")};
@@ -140,7 +145,8 @@ StereoCalibration StereoCalibration::scaled_to(int width, int height) const {
 StereoCalibration parse_icub_eyes_ini(const std::string& text, const std::string& name,
                                       const std::string& left_section, const std::string& right_section) {
   const Ini ini = parse_ini(text);
-  return {camera_from(ini, name, left_section), camera_from(ini, name, right_section), hn_from(ini, name), name};
+  return {camera_from(ini, name, left_section), camera_from(ini, name, right_section), hn_from(ini, name),
+          name};
 }
 
 StereoCalibration read_icub_eyes_ini(const std::filesystem::path& file, const std::string& left_section,

@@ -103,7 +103,8 @@ Eigen::Vector2d PinholeCamera::undistort_pixel(const Eigen::Vector2d& pixel) con
 
 Eigen::Vector2d PinholeCamera::distort_pixel(const Eigen::Vector2d& ideal_pixel) const {
   require_finite(ideal_pixel, "pixel");
-  const Eigen::Vector2d xd = distort_normalised({(ideal_pixel.x() - cx_) / fx_, (ideal_pixel.y() - cy_) / fy_});
+  const Eigen::Vector2d xd =
+      distort_normalised({(ideal_pixel.x() - cx_) / fx_, (ideal_pixel.y() - cy_) / fy_});
   return {fx_ * xd.x() + cx_, fy_ * xd.y() + cy_};
 }
 

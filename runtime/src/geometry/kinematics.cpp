@@ -144,9 +144,9 @@ EyePoses EyeKinematics::eye_poses(std::span<const double> torso_deg, std::span<c
 
 std::string describe(const LimitViolation& violation) {
   std::ostringstream os;
-  os << eye_chain(HeadVersion::v1, violation.eye)[static_cast<std::size_t>(violation.link)].name
-     << " of the " << to_string(violation.eye) << " eye: " << violation.value_deg << " deg outside ["
-     << violation.min_deg << ", " << violation.max_deg << "]";
+  os << eye_chain(HeadVersion::v1, violation.eye)[static_cast<std::size_t>(violation.link)].name << " of the "
+     << to_string(violation.eye) << " eye: " << violation.value_deg << " deg outside [" << violation.min_deg
+     << ", " << violation.max_deg << "]";
   return os.str();
 }
 

@@ -23,7 +23,8 @@ class PinholeCamera {
  public:
   // Throws std::invalid_argument when a size or focal length is not positive or a value is not
   // finite.
-  PinholeCamera(int width, int height, double fx, double fy, double cx, double cy, Distortion distortion = {});
+  PinholeCamera(int width, int height, double fx, double fy, double cx, double cy,
+                Distortion distortion = {});
 
   int width() const { return width_; }
   int height() const { return height_; }

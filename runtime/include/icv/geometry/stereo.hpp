@@ -51,8 +51,8 @@ class StereoView {
   // The view of the robot at the given encoders, with the limits handled as the kinematics' policy
   // says (the violations are kept; see violations()).
   StereoView(const EyeKinematics& kinematics, const StereoCalibration& cameras, const Encoders& encoders);
-  StereoView(const EyeKinematics& kinematics, const StereoCalibration& cameras, std::span<const double> torso_deg,
-             std::span<const double> head_deg);
+  StereoView(const EyeKinematics& kinematics, const StereoCalibration& cameras,
+             std::span<const double> torso_deg, std::span<const double> head_deg);
 
   const Eigen::Isometry3d& pose(Eye eye) const { return eye == Eye::left ? left_pose_ : right_pose_; }
   const PinholeCamera& camera(Eye eye) const { return eye == Eye::left ? left_camera_ : right_camera_; }
