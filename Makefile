@@ -3,12 +3,12 @@ BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev libcli11-dev \
-        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev chromium
+        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev chromium
 DEMO := out/demo
 # The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
-UNIT_TESTS := test_cgpip test_runtime test_hardware test_geometry
+UNIT_TESTS := test_cgpip test_runtime test_hardware test_geometry test_yarp
 
-.PHONY: all deps build test demo bench sanitize format clean
+.PHONY: all deps build test demo bench sanitize fuzz format clean
 
 all: build
 
@@ -48,6 +48,23 @@ sanitize: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DICV_SANITIZE=ON -DICV_BUILD_BENCH=OFF
 	cmake --build build-asan -j$(JOBS) --target $(UNIT_TESTS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j$(JOBS) -L unit
+
+# libFuzzer on the YARP decoders for FUZZ_SECONDS, with clang in its own build dir; the corpus
+# (seeded with the wire samples of ../shared) and any crash files stay in that build dir.
+FUZZ_SECONDS ?= 30
+FUZZ_BUILD ?= build-fuzz
+# Inputs up to 16 KiB: ~5x the executions a second of the 230 KB seed's length (which it truncates).
+FUZZ_MAX_LEN ?= 16384
+YARP_SAMPLES ?= ../shared/datasets/yarp-wire-sample
+
+fuzz:
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DICV_FUZZ=ON \
+	  -DICV_BUILD_TESTS=OFF -DICV_BUILD_BENCH=OFF
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_yarp
+	@if [ ! -d "$(YARP_SAMPLES)" ]; then echo "make fuzz: $(YARP_SAMPLES) is absent (the seed corpus), not running"; \
+	else mkdir -p $(FUZZ_BUILD)/corpus && cp $(YARP_SAMPLES)/*.bin $(FUZZ_BUILD)/corpus/ && \
+	  $(FUZZ_BUILD)/bin/fuzz_yarp -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_MAX_LEN) -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/ $(FUZZ_BUILD)/corpus; fi
 
 format:
 	find cgpip codegen runtime tools tests datasets -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i

@@ -1,6 +1,6 @@
 # icv_hardware: frame sources (image folders, videos, yarpdatadumper recordings, live cameras and stream
-# URLs), stereo pairing, real-time pacing and a dataDumper writer. Knows nothing of filters: it must not
-# depend on cgpip or the runtime.
+# URLs), stereo pairing, real-time pacing, a dataDumper writer and the YARP wire codec (src/yarp).
+# Knows nothing of filters: it must not depend on cgpip or the runtime.
 add_library(icv_hardware
   src/natural_sort.cpp
   src/image_file.cpp
@@ -11,7 +11,14 @@ add_library(icv_hardware
   src/datadumper_reader.cpp
   src/datadumper_writer.cpp
   src/stereo.cpp
-  src/pacer.cpp)
+  src/pacer.cpp
+  src/encoder_log.cpp
+  src/yarp/byte_io.cpp
+  src/yarp/bottle.cpp
+  src/yarp/bottle_text.cpp
+  src/yarp/wire.cpp
+  src/yarp/stream.cpp
+  src/yarp/image.cpp)
 add_library(icvision::hardware ALIAS icv_hardware)
 set_target_properties(icv_hardware PROPERTIES EXPORT_NAME hardware)
 target_include_directories(icv_hardware PUBLIC

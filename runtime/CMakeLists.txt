@@ -17,7 +17,7 @@ set_target_properties(icv_pipeline PROPERTIES EXPORT_NAME pipeline)
 target_include_directories(icv_pipeline PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(icv_pipeline PUBLIC icv_runtime icv_hardware TBB::tbb PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(icv_pipeline PUBLIC icv_runtime icv_hardware icv_geometry TBB::tbb PRIVATE ${CMAKE_DL_LIBS})
 
 # How icv-run compiles an emitted .cpp into a plugin: the compiler, flags, headers and libraries,
 # as share/icvision/plugin-toolchain.json beside bin/ (one for the build tree, one installed).
@@ -62,3 +62,14 @@ target_include_directories(icv_geometry PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(icv_geometry PUBLIC Eigen3::Eigen cgpip)
+
+# icv_localisation: localisers from blob centres and encoders to 3D (geometric + fitted transform, a
+# small MLP in Eigen, and the hybrid of both), CSV tables, grouped cross-validation.
+file(GLOB ICV_LOCALISATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/localisation/*.cpp)
+add_library(icv_localisation ${ICV_LOCALISATION_SOURCES})
+add_library(icvision::localisation ALIAS icv_localisation)
+set_target_properties(icv_localisation PROPERTIES EXPORT_NAME localisation)
+target_include_directories(icv_localisation PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(icv_localisation PUBLIC icv_geometry Eigen3::Eigen nlohmann_json::nlohmann_json cgpip)

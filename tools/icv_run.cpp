@@ -6,7 +6,10 @@
 #include <atomic>
 #include <csignal>
 #include <icv/filters.hpp>
+#include <icv/geometry/calibration.hpp>
+#include <icv/hw/encoders.hpp>
 #include <icv/hw/source.hpp>
+#include <icv/localisation_stage.hpp>
 #include <icv/pipeline.hpp>
 #include <icv/sinks.hpp>
 #include <icv/stages.hpp>
@@ -43,6 +46,9 @@ struct Flags {
   std::string cache_dir, cxx;
   int reconnects = 10;
   bool compile_only = false, quiet = false, verbose = false;
+  std::string localiser, calibration, encoders;
+  int head_version = 2;
+  double encoder_tolerance = 0.05;
 };
 
 void add_flags(CLI::App& app, Flags& f) {
@@ -86,6 +92,17 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--cxx", f.cxx, "C++ compiler for .cpp filters (default: the one icvision was built with)");
   app.add_option("--reconnect", f.reconnects, "Live sources: reconnect attempts before giving up")
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--localiser", f.localiser, "Stereo: 3D position of every blob pair (geometric)")
+      ->check(CLI::IsMember({"geometric"}));
+  app.add_option("--calibration", f.calibration, "The cameras (an icubEyes.ini) for --localiser");
+  app.add_option("--head-version", f.head_version, "The iCub head version for --localiser (1 or 2)")
+      ->check(CLI::IsMember({1, 2}));
+  app.add_option(
+      "--encoders", f.encoders,
+      "Encoder recordings for --localiser: datadumper:HEAD[,datadumper:TORSO] (head: 6 values, torso: 3)");
+  app.add_option("--encoder-tolerance", f.encoder_tolerance,
+                 "Seconds a frame and its encoder reading may differ")
+      ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("--compile-only", f.compile_only,
                "Compile the .cpp filters, print NAME PLUGIN.so for each, exit");
   app.add_flag("--quiet,-q", f.quiet, "No progress, skip messages or summary on stderr");
@@ -99,6 +116,31 @@ std::unique_ptr<icv::hw::FrameSource> open(const std::string& spec, const std::s
   } catch (const icv::hw::SourceError& e) {
     throw cgpip::InputError(flag + " " + e.what());
   }
+}
+
+std::shared_ptr<const icv::hw::EncoderLog> encoder_log(std::string spec) {
+  if (spec.rfind("datadumper:", 0) == 0) spec = spec.substr(11);
+  try {
+    return std::make_shared<const icv::hw::EncoderLog>(icv::hw::EncoderLog::read(spec));
+  } catch (const icv::hw::SourceError& e) {
+    throw cgpip::InputError(std::string("--encoders: ") + e.what());
+  }
+}
+
+std::unique_ptr<icv::Stage> localisation_stage(const Flags& f, bool stereo,
+                                               const std::vector<std::string>& names) {
+  if (!stereo) throw cgpip::InputError("--localiser needs both eyes (--left and --right)");
+  if (f.calibration.empty()) throw cgpip::InputError("--localiser needs --calibration icubEyes.ini");
+  if (f.encoders.empty())
+    throw cgpip::InputError("--localiser needs --encoders datadumper:HEAD[,datadumper:TORSO]");
+  icv::LocalisationConfig config;
+  config.head_version = f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2;
+  const auto comma = f.encoders.find(',');
+  config.head = encoder_log(f.encoders.substr(0, comma));
+  if (comma != std::string::npos) config.torso = encoder_log(f.encoders.substr(comma + 1));
+  config.encoder_tolerance = f.encoder_tolerance;
+  config.filter_names = names;
+  return icv::make_localisation_stage(icv::geometry::read_icub_eyes_ini(f.calibration), std::move(config));
 }
 
 int run(const Flags& f) {
@@ -184,6 +226,7 @@ int run(const Flags& f) {
   stages.push_back(icv::make_channels_stage(filters));
   stages.push_back(icv::make_filters_stage(filters));
   stages.push_back(icv::make_blobs_stage({f.min_area, f.max_blobs, f.open_radius, f.close_radius}));
+  if (!f.localiser.empty()) stages.push_back(localisation_stage(f, stereo, names));
   std::vector<std::unique_ptr<icv::Sink>> sinks;
   if (!f.detections.empty()) sinks.push_back(icv::make_detections_sink(f.detections, names));
   if (!f.masks.empty()) sinks.push_back(icv::make_masks_sink(f.masks, names, eyes));

@@ -1,0 +1,100 @@
+// Localisers that map a row (blob centres in both eyes, the robot's encoders) to a 3D position in
+// the teacher's frame, and their grouped cross-validation:
+//   geometric: triangulation through the iCub's kinematics and cameras, then the similarity
+//              transform (root frame -> teacher frame) fitted on the training rows;
+//   ann:       a feed-forward network on the chosen input columns;
+//   hybrid:    the geometric estimate plus a network that learns only its residual (from the
+//              input columns and the geometric estimate).
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "icv/geometry/calibration.hpp"
+#include "icv/geometry/kinematics.hpp"
+#include "icv/localisation/csv.hpp"
+#include "icv/localisation/folds.hpp"
+#include "icv/localisation/mlp.hpp"
+#include "icv/localisation/refine.hpp"
+#include "icv/localisation/rigid.hpp"
+
+namespace icv::localisation {
+
+enum class Method { geometric, ann, hybrid };
+const char* to_string(Method m);
+Method method_from_string(const std::string& name);  // throws cgpip::InputError
+
+// What the geometric part needs: the head, the cameras, and which columns hold what.
+struct GeometrySpec {
+  geometry::HeadVersion head_version = geometry::HeadVersion::v1;
+  std::optional<geometry::StereoCalibration> cameras;  // at the blob centres' resolution
+  std::vector<std::string> left_px{"img1_cx_px", "img1_cy_px"};
+  std::vector<std::string> right_px{"img2_cx_px", "img2_cy_px"};
+  std::vector<std::string> head{"head0_neck_pitch_deg", "head1_neck_roll_deg",    "head2_neck_yaw_deg",
+                                "head3_eyes_tilt_deg",  "head4_eyes_version_deg", "head5_eyes_vergence_deg"};
+  std::vector<std::string> torso{"torso0_yaw_deg", "torso1_roll_deg", "torso2_pitch_deg"};
+  double target_units_per_metre = 1000.0;  // the targets are in mm; the geometry works in metres
+  bool fit_scale = true;                   // Umeyama's scale in the root -> teacher transform
+  bool refine = false;                     // fit encoder offsets and eye misalignment too (refine.hpp)
+  GeometryCorrection correction;           // applied before triangulating (fitted when refine)
+
+  nlohmann::json to_json() const;
+  static GeometrySpec from_json(const nlohmann::json& j, const std::string& what);
+};
+
+struct LocaliserSpec {
+  Method method = Method::ann;
+  std::vector<std::string> inputs;   // network inputs (ann, hybrid)
+  std::vector<std::string> targets;  // 3 for geometric and hybrid
+  TrainOptions training;
+  int ensemble = 1;  // networks trained with different seeds; their predictions are averaged
+  GeometrySpec geometry;
+};
+
+// Each row's triangulated blob in the robot's root frame, in target units (n x 3); a NaN row where
+// the two rays do not meet in front of the eyes. Throws cgpip::InputError for missing columns,
+// NaN values or encoders the chain cannot take.
+Eigen::MatrixXd triangulate_rows(const Table& table, const GeometrySpec& g);
+
+// Fits g.correction and the transform to the rows' targets (n x 3) by Levenberg-Marquardt, starting
+// from no correction; returns the fitted transform and sets g.correction.
+RigidTransform refine_geometry(const Table& table, GeometrySpec& g, const Eigen::MatrixXd& targets);
+
+class Localiser {
+ public:
+  // Trains on every row of the table. `groups` (one id a row, or empty) keeps target positions
+  // together in the early-stopping split.
+  static Localiser train(const Table& table, const LocaliserSpec& spec, const std::vector<long>& groups);
+  // One row of target values a table row; a NaN row where the geometric part has no position.
+  Eigen::MatrixXd predict(const Table& table) const;
+
+  Method method() const { return spec_.method; }
+  const LocaliserSpec& spec() const { return spec_; }
+  const RigidTransform& transform() const { return transform_; }
+  long triangulation_failures() const { return failures_; }  // training rows left out
+
+  nlohmann::json to_json() const;
+  static Localiser from_json(const nlohmann::json& j, const std::string& what);
+
+ private:
+  LocaliserSpec spec_;
+  RigidTransform transform_;
+  std::vector<Mlp> networks_;
+  long failures_ = 0;
+};
+
+struct CvResult {
+  Method method;
+  ErrorReport report;
+  Eigen::MatrixXd predictions;  // out-of-fold, one row per table row
+};
+
+// K-fold cross-validation on the given folds (grouped_folds): each fold predicted by a localiser
+// trained on the other folds.
+CvResult cross_validate(const Table& table, const LocaliserSpec& spec, const std::vector<long>& groups,
+                        const std::vector<int>& folds);
+
+}  // namespace icv::localisation

@@ -1,0 +1,33 @@
+// The geometric localisation stage of icv-run: for every filter with a blob in both eyes, the blob
+// centres are triangulated through the iCub's kinematics at the robot's pose of that moment.
+#pragma once
+
+#include <icv/geometry/calibration.hpp>
+#include <icv/geometry/kinematics.hpp>
+#include <icv/hw/encoders.hpp>
+#include <icv/pipeline.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace icv {
+
+struct LocalisationConfig {
+  geometry::HeadVersion head_version = geometry::HeadVersion::v2;
+  std::shared_ptr<const hw::EncoderLog> head;   // 6 values: neck pitch, roll, yaw, tilt, version, vergence
+  std::shared_ptr<const hw::EncoderLog> torso;  // 3 values: yaw, roll, pitch; absent: all zero
+  double encoder_tolerance = 0.05;              // seconds between a frame and its encoder reading
+  std::vector<std::string> filter_names;
+};
+
+// Writes FrameData::extra["localisation"][NAME] for every filter:
+//   {"x", "y", "z"} (root frame, metres), "residual_m" (distance between the two rays), "left_px",
+//   "right_px"; or {"position": null, "reason": "..."} when there is no position to give (a blob
+//   missing in one eye, no encoder reading near the frame, rays that do not meet in front).
+// Throws cgpip::InputError at construction when the encoder logs do not fit the chains.
+// `cameras` at their own resolution: they are scaled to each frame's.
+std::unique_ptr<Stage> make_localisation_stage(geometry::StereoCalibration cameras,
+                                               LocalisationConfig config);
+
+}  // namespace icv

@@ -1,0 +1,284 @@
+#include "icv/localisation/localiser.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "cgpip/dataset.hpp"
+
+namespace icv::localisation {
+namespace {
+
+namespace geo = icv::geometry;
+using Json = nlohmann::json;
+
+constexpr const char* kFormat = "icv-learn-loc model";
+constexpr int kFormatVersion = 1;
+
+Json camera_to_json(const geo::PinholeCamera& c) {
+  const auto& d = c.distortion();
+  return {{"w", c.width()}, {"h", c.height()}, {"fx", c.fx()}, {"fy", c.fy()}, {"cx", c.cx()},
+          {"cy", c.cy()},   {"k1", d.k1},      {"k2", d.k2},   {"p1", d.p1},   {"p2", d.p2}};
+}
+
+geo::PinholeCamera camera_from_json(const Json& j) {
+  return {j.at("w").get<int>(),
+          j.at("h").get<int>(),
+          j.at("fx").get<double>(),
+          j.at("fy").get<double>(),
+          j.at("cx").get<double>(),
+          j.at("cy").get<double>(),
+          geo::Distortion{j.at("k1").get<double>(), j.at("k2").get<double>(), j.at("p1").get<double>(),
+                          j.at("p2").get<double>()}};
+}
+
+void require_columns(const std::vector<std::string>& cols, std::size_t n, const std::string& what) {
+  if (cols.size() != n) {
+    throw cgpip::InputError(what + ": expected " + std::to_string(n) + " column names, got " +
+                            std::to_string(cols.size()));
+  }
+}
+
+// The network's inputs: the chosen columns, and for the hybrid the geometric estimate too.
+Eigen::MatrixXd network_inputs(const Table& table, const LocaliserSpec& spec,
+                               const Eigen::MatrixXd& geometric) {
+  const Eigen::MatrixXd x = table.select(spec.inputs);
+  if (spec.method != Method::hybrid) return x;
+  Eigen::MatrixXd out(x.rows(), x.cols() + 3);
+  out << x, geometric;
+  return out;
+}
+
+std::vector<Eigen::Index> finite_rows(const Eigen::MatrixXd& m) {
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    if (m.row(r).allFinite()) rows.push_back(r);
+  }
+  return rows;
+}
+
+Eigen::MatrixXd pick(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& rows) {
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), m.cols());
+  for (std::size_t i = 0; i < rows.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = m.row(rows[i]);
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(Method m) {
+  switch (m) {
+    case Method::geometric:
+      return "geometric";
+    case Method::ann:
+      return "ann";
+    case Method::hybrid:
+      return "hybrid";
+  }
+  return "?";
+}
+
+Method method_from_string(const std::string& name) {
+  if (name == "geometric") return Method::geometric;
+  if (name == "ann") return Method::ann;
+  if (name == "hybrid") return Method::hybrid;
+  throw cgpip::InputError("--method '" + name + "': expected geometric, ann or hybrid");
+}
+
+Json GeometrySpec::to_json() const {
+  Json j{{"head_version", head_version == geo::HeadVersion::v1 ? 1 : 2},
+         {"left_px", left_px},
+         {"right_px", right_px},
+         {"head", head},
+         {"torso", torso},
+         {"target_units_per_metre", target_units_per_metre},
+         {"fit_scale", fit_scale},
+         {"refine", refine},
+         {"correction", correction.to_json()}};
+  if (cameras) {
+    j["cameras"] = {{"source", cameras->source},
+                    {"left", camera_to_json(cameras->left)},
+                    {"right", camera_to_json(cameras->right)}};
+  }
+  return j;
+}
+
+GeometrySpec GeometrySpec::from_json(const Json& j, const std::string& what) {
+  try {
+    GeometrySpec g;
+    const int v = j.at("head_version").get<int>();
+    if (v != 1 && v != 2) throw cgpip::InputError("head_version must be 1 or 2");
+    g.head_version = v == 1 ? geo::HeadVersion::v1 : geo::HeadVersion::v2;
+    g.left_px = j.at("left_px").get<std::vector<std::string>>();
+    g.right_px = j.at("right_px").get<std::vector<std::string>>();
+    g.head = j.at("head").get<std::vector<std::string>>();
+    g.torso = j.at("torso").get<std::vector<std::string>>();
+    g.target_units_per_metre = j.at("target_units_per_metre").get<double>();
+    g.fit_scale = j.at("fit_scale").get<bool>();
+    g.refine = j.value("refine", false);
+    if (j.contains("correction")) g.correction = GeometryCorrection::from_json(j["correction"], what);
+    if (j.contains("cameras")) {
+      const Json& c = j["cameras"];
+      g.cameras = geo::StereoCalibration{camera_from_json(c.at("left")), camera_from_json(c.at("right")),
+                                         std::nullopt, c.value("source", std::string())};
+    }
+    return g;
+  } catch (const Json::exception& e) {
+    throw cgpip::InputError(what + ": geometry: " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw cgpip::InputError(what + ": geometry: " + e.what());
+  }
+}
+
+Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const std::vector<long>& groups) {
+  Localiser loc;
+  loc.spec_ = spec;
+  if (spec.targets.empty()) throw cgpip::InputError("--targets: no target columns");
+  const Eigen::MatrixXd y = table.select(spec.targets);
+  Eigen::MatrixXd geometric;
+  std::vector<Eigen::Index> usable(static_cast<std::size_t>(table.rows()));
+  for (Eigen::Index r = 0; r < table.rows(); ++r) usable[static_cast<std::size_t>(r)] = r;
+  if (spec.method != Method::ann) {
+    require_columns(spec.targets, 3, "--targets (geometric and hybrid localise in 3D)");
+    if (spec.geometry.refine) {
+      loc.transform_ = refine_geometry(table, loc.spec_.geometry, y);
+    }
+    const Eigen::MatrixXd root = triangulate_rows(table, loc.spec_.geometry);
+    usable = finite_rows(root);
+    loc.failures_ = table.rows() - static_cast<long>(usable.size());
+    if (usable.size() < 3)
+      throw cgpip::InputError(table.source + ": fewer than 3 rows could be triangulated");
+    if (!spec.geometry.refine) {
+      loc.transform_ = fit_rigid_trimmed(pick(root, usable), pick(y, usable), spec.geometry.fit_scale);
+    }
+    geometric = loc.transform_.apply_rows(root);
+  }
+  if (spec.method == Method::geometric) return loc;
+  if (spec.inputs.empty()) throw cgpip::InputError("--inputs: no input columns");
+  const Eigen::MatrixXd x = network_inputs(table, spec, geometric);
+  Eigen::MatrixXd target = y;
+  if (spec.method == Method::hybrid) target = y - geometric;
+  std::vector<long> g;
+  for (Eigen::Index r : usable) {
+    if (!groups.empty()) g.push_back(groups[static_cast<std::size_t>(r)]);
+  }
+  if (groups.empty()) g = one_group_per_row(static_cast<Eigen::Index>(usable.size()));
+  if (spec.ensemble < 1) throw cgpip::InputError("--ensemble: at least 1 network");
+  const Eigen::MatrixXd xu = pick(x, usable), tu = pick(target, usable);
+  for (int i = 0; i < spec.ensemble; ++i) {
+    TrainOptions o = spec.training;
+    o.seed = spec.training.seed + 7919ULL * static_cast<std::uint64_t>(i);
+    Mlp net;
+    net.train(xu, tu, g, o);
+    loc.networks_.push_back(std::move(net));
+  }
+  return loc;
+}
+
+Eigen::MatrixXd Localiser::predict(const Table& table) const {
+  Eigen::MatrixXd geometric;
+  if (spec_.method != Method::ann) {
+    geometric = transform_.apply_rows(triangulate_rows(table, spec_.geometry));
+    if (spec_.method == Method::geometric) return geometric;
+  }
+  const Eigen::MatrixXd x = network_inputs(table, spec_, geometric);
+  Eigen::MatrixXd out =
+      Eigen::MatrixXd::Constant(table.rows(), static_cast<Eigen::Index>(spec_.targets.size()),
+                                std::numeric_limits<double>::quiet_NaN());
+  const std::vector<Eigen::Index> rows = finite_rows(x);
+  const Eigen::MatrixXd xr = pick(x, rows);
+  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(xr.rows(), out.cols());
+  for (const auto& net : networks_) p += net.predict(xr);
+  p /= static_cast<double>(networks_.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    out.row(rows[i]) = p.row(static_cast<Eigen::Index>(i));
+    if (spec_.method == Method::hybrid) out.row(rows[i]) += geometric.row(rows[i]);
+  }
+  return out;
+}
+
+Json Localiser::to_json() const {
+  Json j{{"format", kFormat},
+         {"version", kFormatVersion},
+         {"method", to_string(spec_.method)},
+         {"inputs", spec_.inputs},
+         {"targets", spec_.targets}};
+  if (spec_.method != Method::ann) {
+    j["geometry"] = spec_.geometry.to_json();
+    j["transform"] = transform_.to_json();
+  }
+  if (!networks_.empty()) {
+    Json nets = Json::array();
+    for (const auto& net : networks_) nets.push_back(net.to_json());
+    j["networks"] = nets;
+  }
+  return j;
+}
+
+Localiser Localiser::from_json(const Json& j, const std::string& what) {
+  try {
+    if (!j.is_object() || j.value("format", std::string()) != kFormat) {
+      throw cgpip::InputError(what + ": not an icv-learn-loc model (no \"format\": \"" + kFormat + "\")");
+    }
+    if (j.at("version").get<int>() != kFormatVersion) {
+      throw cgpip::InputError(what + ": model format version " + j["version"].dump() +
+                              " (this tool reads 1)");
+    }
+    Localiser loc;
+    loc.spec_.method = method_from_string(j.at("method").get<std::string>());
+    loc.spec_.inputs = j.at("inputs").get<std::vector<std::string>>();
+    loc.spec_.targets = j.at("targets").get<std::vector<std::string>>();
+    if (loc.spec_.method != Method::ann) {
+      loc.spec_.geometry = GeometrySpec::from_json(j.at("geometry"), what);
+      loc.transform_ = RigidTransform::from_json(j.at("transform"), what);
+    }
+    if (loc.spec_.method != Method::geometric) {
+      const Json& nets = j.at("networks");
+      if (!nets.is_array() || nets.empty())
+        throw cgpip::InputError(what + ": \"networks\" must be a non-empty array");
+      const auto extra = loc.spec_.method == Method::hybrid ? 3 : 0;
+      for (const auto& n : nets) {
+        Mlp net = Mlp::from_json(n, what);
+        if (net.inputs() != static_cast<Eigen::Index>(loc.spec_.inputs.size()) + extra ||
+            net.outputs() != static_cast<Eigen::Index>(loc.spec_.targets.size())) {
+          throw cgpip::InputError(what + ": the network's size does not match its inputs and targets");
+        }
+        loc.networks_.push_back(std::move(net));
+      }
+      loc.spec_.ensemble = static_cast<int>(loc.networks_.size());
+    }
+    return loc;
+  } catch (const Json::exception& e) {
+    throw cgpip::InputError(what + ": " + e.what());
+  }
+}
+
+CvResult cross_validate(const Table& table, const LocaliserSpec& spec, const std::vector<long>& groups,
+                        const std::vector<int>& folds) {
+  CvResult result{spec.method, {}, Eigen::MatrixXd()};
+  const Eigen::MatrixXd truth = table.select(spec.targets);
+  result.predictions =
+      Eigen::MatrixXd::Constant(truth.rows(), truth.cols(), std::numeric_limits<double>::quiet_NaN());
+  int k = 0;
+  for (int f : folds) k = std::max(k, f + 1);
+  for (int fold = 0; fold < k; ++fold) {
+    std::vector<Eigen::Index> train_rows, test_rows;
+    std::vector<long> train_groups;
+    for (Eigen::Index r = 0; r < table.rows(); ++r) {
+      if (folds[static_cast<std::size_t>(r)] == fold) {
+        test_rows.push_back(r);
+      } else {
+        train_rows.push_back(r);
+        if (!groups.empty()) train_groups.push_back(groups[static_cast<std::size_t>(r)]);
+      }
+    }
+    if (test_rows.empty()) continue;
+    const Localiser loc = Localiser::train(table.subset(train_rows), spec, train_groups);
+    const Eigen::MatrixXd p = loc.predict(table.subset(test_rows));
+    for (std::size_t i = 0; i < test_rows.size(); ++i)
+      result.predictions.row(test_rows[i]) = p.row(static_cast<Eigen::Index>(i));
+  }
+  result.report = error_report(result.predictions, truth, spec.targets);
+  return result;
+}
+
+}  // namespace icv::localisation

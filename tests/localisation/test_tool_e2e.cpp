@@ -1,0 +1,111 @@
+// icv-learn-loc end to end on the real iCub rows of reddot3d_all.csv: train/predict round trip,
+// grouped cross-validation with bounded errors, and the bad-input exits.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cgpip/dataset.hpp"
+#include "icv/localisation/csv.hpp"
+#include "tool_runner.hpp"
+
+namespace loc = icv::localisation;
+
+namespace {
+
+const char* kSet = "icub-localisation-leitner/clean/reddot3d_all.csv";
+const char* kCalibration =
+    "icub-localisation-leitner/calibration/robots-configuration/2013-03-05_iCubLugano01__conf__icubEyes.ini";
+const std::string kInputs =
+    "img1_cx_px,img1_cy_px,img2_cx_px,img2_cy_px,head0_neck_pitch_deg,head3_eyes_tilt_deg,"
+    "head4_eyes_version_deg,torso0_yaw_deg,torso1_roll_deg,torso2_pitch_deg";
+const std::string kTargets = "katana_x_mm,katana_y_mm,katana_z_mm";
+
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+}  // namespace
+
+TEST(LearnLocTool, TrainPredictRoundTrip) {
+  ICV_REQUIRE_DATASET(data, kSet);
+  icv_test::TempDir dir;
+  const std::string model = dir / "model.json", pred = dir / "pred.csv";
+  auto r = icv_test::run_tool("icv-learn-loc",
+                              "train --data " + q(data.string()) + " --inputs " + kInputs + " --targets " +
+                                  kTargets + " --group derived_katana_point_id --epochs 300 --seed 2 --out " +
+                                  q(model),
+                              dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = icv_test::run_tool("icv-learn-loc",
+                         "predict --model " + q(model) + " --data " + q(data.string()) + " --out " + q(pred),
+                         dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const loc::Table p = loc::read_csv(pred), truth = loc::read_csv(data);
+  EXPECT_EQ(p.names, loc::split_names(kTargets, "t"));
+  ASSERT_EQ(p.rows(), truth.rows());
+  // In-sample: the network has seen these targets.
+  const Eigen::MatrixXd err = (p.values - truth.select(p.names)).cwiseAbs();
+  for (int c = 0; c < 3; ++c) EXPECT_LT(err.col(c).mean(), 60.0) << p.names[static_cast<std::size_t>(c)];
+  // Same seed, same model.
+  const std::string model2 = dir / "model2.json";
+  r = icv_test::run_tool("icv-learn-loc",
+                         "train --data " + q(data.string()) + " --inputs " + kInputs + " --targets " +
+                             kTargets + " --group derived_katana_point_id --epochs 300 --seed 2 --out " +
+                             q(model2),
+                         dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto a = nlohmann::json::parse(icv_test::slurp(model)), b = nlohmann::json::parse(icv_test::slurp(model2));
+  EXPECT_EQ(a["networks"], b["networks"]);
+}
+
+TEST(LearnLocTool, GroupedCrossValidationOfEveryMethod) {
+  ICV_REQUIRE_DATASET(data, kSet);
+  ICV_REQUIRE_DATASET(calibration, kCalibration);
+  icv_test::TempDir dir;
+  const auto r =
+      icv_test::run_tool("icv-learn-loc",
+                         "compare --cv 5 --data " + q(data.string()) + " --inputs " + kInputs +
+                             " --targets " + kTargets + " --group derived_katana_point_id --refine" +
+                             " --epochs 300 --calibration " + q(calibration.string()) + " --json",
+                         dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["folds"], 5);
+  EXPECT_EQ(j["rows"], 756);
+  for (const char* m : {"geometric", "ann", "hybrid"}) {
+    const auto& e = j["methods"][m]["abs_error"];
+    for (const char* axis : {"katana_x_mm", "katana_y_mm", "katana_z_mm"}) {
+      const double mean = e[axis]["mean"].get<double>();
+      EXPECT_GT(mean, 5.0) << m << " " << axis;  // out of sample on real data: never near zero
+      EXPECT_LT(mean, 100.0) << m << " " << axis;
+      EXPECT_LE(e[axis]["median"].get<double>(), e[axis]["p90"].get<double>());
+    }
+    EXPECT_LT(e["3d"]["mean"].get<double>(), 150.0) << m;
+  }
+  EXPECT_LT(j["methods"]["hybrid"]["abs_error"]["3d"]["mean"].get<double>(),
+            j["methods"]["geometric"]["abs_error"]["3d"]["mean"].get<double>());
+}
+
+TEST(LearnLocTool, BadInputIsOneLineAndExitTwo) {
+  icv_test::TempDir dir;
+  const std::string rows = dir / "rows.csv";
+  cgpip::write_file_atomically(rows, "a,b,t\n1,2,3\n4,nan,6\n7,8,9\n10,11,12\n");
+  auto check = [&](const std::string& args, const std::string& needle) {
+    const auto r = icv_test::run_tool("icv-learn-loc", args, dir);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  };
+  const std::string out = " --out " + q(dir / "m.json");
+  check("train --data " + q(rows) + " --inputs a,c --targets t" + out, "no column 'c'");
+  check("train --data " + q(rows) + " --inputs a,b --targets t" + out,
+        "line 3, column 'b': not a finite number");
+  check("train --data " + q(dir / "none.csv") + " --inputs a --targets t" + out, "none.csv");
+  check("train --data " + q(rows) + " --inputs a --targets t --method hybrid" + out, "--calibration");
+  check("train --data " + q(rows) + " --inputs a --targets t --method magic" + out, "magic");
+  check("train --data " + q(rows) + " --inputs a --targets t --hidden 4,x" + out, "--hidden");
+  check("train --data " + q(rows) + " --inputs a --targets t --cv 5 --group t", "groups");
+  check("predict --model " + q(rows) + " --data " + q(rows) + " --out " + q(dir / "p.csv"), "rows.csv");
+  check("train --data " + q(rows) + " --targets t" + out, "--inputs");
+  const auto help = icv_test::run_tool("icv-learn-loc", "--help", dir);
+  EXPECT_EQ(help.status, 0);
+  EXPECT_EQ(icv_test::run_tool("icv-learn-loc", "--version", dir).status, 0);
+}

@@ -1,0 +1,188 @@
+// icv-run --localiser geometric: a ball rendered through the iCub's kinematics and cameras into both
+// eyes at known 3D positions comes back at those positions; a blob in one eye only gives none.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <icv/geometry/stereo.hpp>
+#include <icv/hw/source.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "run_support.hpp"
+
+namespace {
+
+using namespace icv_run_test;
+using icv_test::run_tool;
+using icv_test::TempDir;
+namespace geo = icv::geometry;
+
+// Cameras calibrated at 320x240, the stream at 640x480: the stage scales them.
+const char* kIni = R"([CAMERA_CALIBRATION_LEFT]
+w 320
+h 240
+fx 257.34
+fy 257.34
+cx 160.5
+cy 120.5
+k1 -0.38
+k2 0.15
+p1 0.0012
+p2 -0.0008
+
+[CAMERA_CALIBRATION_RIGHT]
+w 320
+h 240
+fx 255.1
+fy 255.1
+cx 158.2
+cy 121.7
+k1 -0.37
+k2 0.14
+p1 -0.0006
+p2 0.0009
+)";
+
+struct Scene {
+  std::vector<Eigen::Vector3d> truth;
+  std::vector<bool> in_right;
+};
+
+// Frames i = 0..n-1 at t = i/30 s: a green ball (radius 7 px) at the projection of a point moving
+// across the table in front of the robot; in frame `hidden` it is drawn only in the left eye.
+Scene render(const TempDir& dir, int n, int hidden) {
+  fs::create_directories(dir / "left");
+  fs::create_directories(dir / "right");
+  std::ofstream(dir / "icubEyes.ini") << kIni;
+  const auto cameras = geo::read_icub_eyes_ini(dir / "icubEyes.ini").scaled_to(640, 480);
+  const std::vector<double> torso{5.0, 0.0, 10.0}, head{-20.0, 0.0, 5.0, -10.0, 3.0, 8.0};
+  const geo::EyeKinematics kinematics(geo::HeadVersion::v2);
+  const geo::StereoView view(kinematics, cameras, torso, head);
+  icv::hw::DataDumperWriter head_log(dir / "head", icv::hw::DataDumperWriter::Type::Bottle,
+                                     "/icub/head/state:o");
+  icv::hw::DataDumperWriter torso_log(dir / "torso", icv::hw::DataDumperWriter::Type::Bottle,
+                                      "/icub/torso/state:o");
+  Scene scene;
+  for (int i = 0; i < n; ++i) {
+    const double t = i / 30.0;
+    const auto text = [](const std::vector<double>& v) {
+      std::string s;
+      for (double x : v) s += (s.empty() ? "" : " ") + std::to_string(x);
+      return s;
+    };
+    head_log.write_bottle(i, t, t + 0.001, text(head));
+    torso_log.write_bottle(i, t, t + 0.001, text(torso));
+    // Ahead of the robot (its -x), on a line across the table.
+    const Eigen::Vector3d p =
+        view.pose(geo::Eye::left).translation() + Eigen::Vector3d(-0.42, -0.06 + 0.02 * i, -0.18);
+    scene.truth.push_back(p);
+    scene.in_right.push_back(i != hidden);
+    for (const auto eye : {geo::Eye::left, geo::Eye::right}) {
+      cv::Mat frame(480, 640, CV_8UC3, cv::Scalar(30, 30, 30));
+      const auto px = view.project(eye, p);
+      if (!px || !cameras.left.contains(*px)) throw std::runtime_error("the ball is out of view");
+      if (eye == geo::Eye::left || i != hidden) {
+        // Drawn at 1/16 px precision, so the blob's centroid is the projection itself.
+        cv::circle(frame, cv::Point(cvRound(px->x() * 16), cvRound(px->y() * 16)), 7 * 16,
+                   cv::Scalar(0, 255, 0), cv::FILLED, cv::LINE_8, 4);
+      }
+      cv::imwrite(dir / cv::format("%s/%03d.png", eye == geo::Eye::left ? "left" : "right", i), frame);
+    }
+  }
+  return scene;
+}
+
+std::string localise_args(const TempDir& dir) {
+  std::ofstream(dir / "GreenBall.cpp") << kGreenBallCpp;
+  return "--filter ball=" + q(dir / "GreenBall.cpp") + " --cache " + q(dir / "cache") +
+         " --left dir:" + q(dir / "left") + " --right dir:" + q(dir / "right") +
+         " --pair index --localiser geometric --calibration " + q(dir / "icubEyes.ini") + " --head-version 2";
+}
+
+TEST(IcvRunLocalisation, TriangulatesTheBallWhereItWas) {
+  TempDir dir;
+  const Scene scene = render(dir, 6, 4);
+  const auto r = run_tool("icv-run",
+                          localise_args(dir) + " --encoders datadumper:" + q(dir / "head") +
+                              ",datadumper:" + q(dir / "torso") + " --detections - --quiet",
+                          dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 6u);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& loc = lines[i]["localisation"]["ball"];
+    if (!scene.in_right[i]) {
+      EXPECT_TRUE(loc["position"].is_null()) << loc.dump();
+      EXPECT_EQ(loc["reason"], "no blob in the right eye");
+      continue;
+    }
+    ASSERT_TRUE(loc.contains("x")) << loc.dump();
+    const Eigen::Vector3d got(loc["x"].get<double>(), loc["y"].get<double>(), loc["z"].get<double>());
+    EXPECT_LT((got - scene.truth[i]).norm(), 0.01) << "frame " << i << ": " << loc.dump();
+    EXPECT_LT(loc["residual_m"].get<double>(), 0.005);
+  }
+}
+
+TEST(IcvRunLocalisation, WithoutTheTorsoRecordingTheTorsoIsTakenAsZeroAndThePositionMoves) {
+  TempDir dir;
+  const Scene scene = render(dir, 2, -1);
+  const auto r = run_tool(
+      "icv-run", localise_args(dir) + " --encoders datadumper:" + q(dir / "head") + " --detections - --quiet",
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 2u);
+  const auto& loc = lines[0]["localisation"]["ball"];
+  const Eigen::Vector3d got(loc["x"].get<double>(), loc["y"].get<double>(), loc["z"].get<double>());
+  EXPECT_GT((got - scene.truth[0]).norm(), 0.03) << "the recorded torso pose matters";
+}
+
+TEST(IcvRunLocalisation, FramesFarFromAnyEncoderReadingGetNoPosition) {
+  TempDir dir;
+  render(dir, 3, -1);
+  const auto r = run_tool("icv-run",
+                          localise_args(dir) + " --fps 1 --encoders datadumper:" + q(dir / "head") +
+                              " --encoder-tolerance 0.01 --detections - --quiet",
+                          dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_TRUE(lines[0]["localisation"]["ball"].contains("x")) << "t = 0 has its reading";
+  for (int i = 1; i < 3; ++i) {
+    EXPECT_TRUE(lines[i]["localisation"]["ball"]["position"].is_null());
+    EXPECT_NE(lines[i]["localisation"]["ball"]["reason"].get<std::string>().find("no head encoder reading"),
+              std::string::npos);
+  }
+}
+
+TEST(IcvRunLocalisation, BadLocaliserInputIsOneLineAndExitStatus2) {
+  TempDir dir;
+  render(dir, 1, -1);
+  icv::hw::DataDumperWriter five(dir / "five", icv::hw::DataDumperWriter::Type::Bottle, "/x");
+  five.write_bottle(0, 0.0, 0.0, "1 2 3 4 5");
+  five.close();
+  std::ofstream(dir / "nocams.ini") << "[SOMETHING]\nw 320\n";
+  const std::string base = localise_args(dir);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {base, "--encoders"},
+      {base + " --encoders datadumper:" + q(dir / "five"), "6 joints"},
+      {base + " --encoders datadumper:" + q(dir / "left"), "--encoders"},
+      {base + " --encoders datadumper:" + q(dir / "nosuch"), "nosuch"},
+      {localise_args(dir).replace(localise_args(dir).find(q(dir / "icubEyes.ini")),
+                                  q(dir / "icubEyes.ini").size(), q(dir / "nocams.ini")) +
+           " --encoders datadumper:" + q(dir / "head"),
+       "nocams.ini"},
+      {"--filter ball=" + q(dir / "GreenBall.cpp") + " --cache " + q(dir / "cache") +
+           " --source dir:" + q(dir / "left") + " --localiser geometric --calibration " +
+           q(dir / "icubEyes.ini") + " --encoders datadumper:" + q(dir / "head"),
+       "both eyes"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const auto r = run_tool("icv-run", args + " --detections " + q(dir / "d.jsonl"), dir);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir / "d.jsonl"));
+  }
+}
+
+}  // namespace

@@ -1,0 +1,231 @@
+// icv-learn-loc: learned 3D localisation from blob centres in both eyes and the robot's encoders
+// (geometric triangulation + fitted transform, a feed-forward network, or both), with grouped
+// cross-validation.
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/cli.hpp"
+#include "icv/geometry/calibration.hpp"
+#include "icv/localisation/csv.hpp"
+#include "icv/localisation/localiser.hpp"
+
+namespace loc = icv::localisation;
+namespace geo = icv::geometry;
+
+namespace {
+
+// The flags of train and compare.
+struct Flags {
+  std::string data, inputs, targets, group, method = "ann", methods = "geometric,ann,hybrid", out;
+  int cv = 0, ensemble = 1;
+  bool json = false;
+  std::string hidden = "32,32", activation = "tanh";
+  loc::TrainOptions training;
+  unsigned long long seed = 1;
+  std::string calibration, left_section = geo::kLeftCameraSection, right_section = geo::kRightCameraSection;
+  std::string image_size = "640x480", target_unit = "mm";
+  int head_version = 1;
+  std::string left_px = "img1_cx_px,img1_cy_px", right_px = "img2_cx_px,img2_cy_px";
+  std::string head =
+      "head0_neck_pitch_deg,head1_neck_roll_deg,head2_neck_yaw_deg,head3_eyes_tilt_deg,head4_eyes_version_"
+      "deg,"
+      "head5_eyes_vergence_deg";
+  std::string torso = "torso0_yaw_deg,torso1_roll_deg,torso2_pitch_deg";
+  bool no_scale = false, refine = false;
+};
+
+void add_common(CLI::App* app, Flags& f) {
+  app->add_option("--data", f.data, "Training rows (CSV with a header)")->required();
+  app->add_option("--inputs", f.inputs, "Network input columns, comma-separated (ann, hybrid)");
+  app->add_option("--targets", f.targets, "Target columns, comma-separated")->required();
+  app->add_option("--group", f.group,
+                  "Column(s) whose equal values form a group (a target position), e.g. COL or COLX,COLY");
+  app->add_option("--cv", f.cv, "K-fold cross-validation, grouped by --group");
+  app->add_flag("--json", f.json, "Print the cross-validation figures as JSON");
+  app->add_option("--hidden", f.hidden, "Hidden layer sizes, e.g. 32,32")->capture_default_str();
+  app->add_option("--activation", f.activation, "tanh or relu")->capture_default_str();
+  app->add_option("--l2", f.training.l2, "L2 weight decay")->capture_default_str();
+  app->add_option("--learning-rate", f.training.learning_rate, "Adam's step size")->capture_default_str();
+  app->add_option("--epochs", f.training.epochs, "Maximum epochs")->capture_default_str();
+  app->add_option("--batch", f.training.batch, "Mini-batch size (0: full batch)")->capture_default_str();
+  app->add_option("--validation", f.training.validation_share, "Share held out for early stopping (0: none)")
+      ->capture_default_str();
+  app->add_option("--patience", f.training.patience, "Epochs without improvement before stopping")
+      ->capture_default_str();
+  app->add_option("--ensemble", f.ensemble, "Networks (seeds) averaged")->capture_default_str();
+  app->add_option("--seed", f.seed, "Seed of the folds, the split and the weights")->capture_default_str();
+  app->add_option("--calibration", f.calibration, "icubEyes.ini (geometric, hybrid)");
+  app->add_option("--left-section", f.left_section, "Its left camera section")->capture_default_str();
+  app->add_option("--right-section", f.right_section, "Its right camera section")->capture_default_str();
+  app->add_option("--image-size", f.image_size,
+                  "Resolution of the blob centres; the cameras are scaled to it")
+      ->capture_default_str();
+  app->add_option("--head-version", f.head_version, "iCub head version, 1 or 2")->capture_default_str();
+  app->add_option("--left-px", f.left_px, "Left-eye blob centre columns X,Y")->capture_default_str();
+  app->add_option("--right-px", f.right_px, "Right-eye blob centre columns X,Y")->capture_default_str();
+  app->add_option("--head", f.head, "The 6 head encoder columns (degrees)")->capture_default_str();
+  app->add_option("--torso", f.torso, "The 3 torso encoder columns: yaw, roll, pitch (degrees)")
+      ->capture_default_str();
+  app->add_option("--target-unit", f.target_unit, "Unit of the targets: mm or m")->capture_default_str();
+  app->add_flag("--no-scale", f.no_scale,
+                "Fit a rigid transform (no scale) from the root frame to the targets");
+  app->add_flag("--refine", f.refine, "Geometric, hybrid: also fit encoder offsets and eye misalignment");
+}
+
+loc::LocaliserSpec make_spec(const Flags& f, loc::Method method) {
+  loc::LocaliserSpec s;
+  s.method = method;
+  if (!f.inputs.empty()) s.inputs = loc::split_names(f.inputs, "--inputs");
+  s.targets = loc::split_names(f.targets, "--targets");
+  s.training.hidden.clear();
+  for (const auto& h : loc::split_names(f.hidden, "--hidden")) {
+    try {
+      s.training.hidden.push_back(std::stoi(h));
+    } catch (const std::exception&) {
+      throw cgpip::InputError("--hidden '" + f.hidden + "': expected layer sizes such as 32,32");
+    }
+  }
+  const auto hidden = s.training.hidden;
+  s.training = f.training;
+  s.training.hidden = hidden;
+  s.training.activation = loc::activation_from_string(f.activation);
+  s.training.seed = f.seed;
+  s.ensemble = f.ensemble;
+  if (method != loc::Method::geometric && s.inputs.empty()) {
+    throw cgpip::InputError("--inputs: give the network's input columns (method " +
+                            std::string(loc::to_string(method)) + ")");
+  }
+  if (method == loc::Method::ann) return s;
+  if (f.calibration.empty())
+    throw cgpip::InputError("--calibration: needed by the " + std::string(loc::to_string(method)) +
+                            " method");
+  if (f.head_version != 1 && f.head_version != 2) throw cgpip::InputError("--head-version: expected 1 or 2");
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream size(f.image_size);
+  if (!(size >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0) {
+    throw cgpip::InputError("--image-size '" + f.image_size + "': expected WIDTHxHEIGHT, e.g. 640x480");
+  }
+  if (f.target_unit != "mm" && f.target_unit != "m")
+    throw cgpip::InputError("--target-unit: expected mm or m");
+  auto& g = s.geometry;
+  g.cameras = geo::read_icub_eyes_ini(f.calibration, f.left_section, f.right_section).scaled_to(w, h);
+  g.head_version = f.head_version == 1 ? geo::HeadVersion::v1 : geo::HeadVersion::v2;
+  g.left_px = loc::split_names(f.left_px, "--left-px");
+  g.right_px = loc::split_names(f.right_px, "--right-px");
+  g.head = loc::split_names(f.head, "--head");
+  g.torso = loc::split_names(f.torso, "--torso");
+  g.target_units_per_metre = f.target_unit == "mm" ? 1000.0 : 1.0;
+  g.fit_scale = !f.no_scale;
+  g.refine = f.refine;
+  return s;
+}
+
+std::vector<long> groups_of(const loc::Table& t, const Flags& f) {
+  if (f.group.empty()) return {};
+  return loc::group_ids(t.select(loc::split_names(f.group, "--group")));
+}
+
+// Runs cross-validation for each method on the same folds and prints the figures.
+int run_cv(const Flags& f, const std::vector<loc::Method>& methods) {
+  const loc::Table table = loc::read_csv(f.data);
+  const auto groups = groups_of(table, f);
+  const auto folds =
+      loc::grouped_folds(groups.empty() ? loc::one_group_per_row(table.rows()) : groups, f.cv, f.seed);
+  nlohmann::json results = nlohmann::json::object();
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(1);
+  text << f.cv << "-fold cross-validation of " << f.data << " (" << table.rows() << " rows"
+       << (f.group.empty() ? ", one group a row" : ", grouped by " + f.group) << ", seed " << f.seed << ")\n";
+  text << "mean / median / p90 absolute error, in the targets' unit\n";
+  for (const auto method : methods) {
+    const loc::LocaliserSpec spec = make_spec(f, method);
+    const loc::CvResult r = loc::cross_validate(table, spec, groups, folds);
+    results[loc::to_string(method)] = r.report.to_json();
+    for (const auto& a : r.report.axes) {
+      text << std::left << std::setw(10) << loc::to_string(method) << " " << std::setw(24) << a.name
+           << std::right << std::setw(9) << a.mean << std::setw(9) << a.median << std::setw(9) << a.p90
+           << "\n";
+    }
+    if (r.report.missing > 0) {
+      text << std::left << std::setw(10) << loc::to_string(method) << " " << r.report.missing
+           << " rows without a position (no triangulation), not scored\n";
+    }
+  }
+  if (f.json) {
+    std::cout << nlohmann::json{{"data", f.data}, {"folds", f.cv},        {"group", f.group},
+                                {"seed", f.seed}, {"rows", table.rows()}, {"methods", results}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::cout << text.str();
+  }
+  return icv_tools::kExitOk;
+}
+
+int run_train(const Flags& f) {
+  const loc::Method method = loc::method_from_string(f.method);
+  if (f.cv == 0 && f.out.empty()) throw cgpip::InputError("--out: give the model file (or --cv K)");
+  if (!f.out.empty()) icv_tools::require_writable_file(f.out, "--out");
+  if (f.cv != 0) run_cv(f, {method});
+  if (f.out.empty()) return icv_tools::kExitOk;
+  const loc::Table table = loc::read_csv(f.data);
+  const loc::Localiser model = loc::Localiser::train(table, make_spec(f, method), groups_of(table, f));
+  nlohmann::json j = model.to_json();
+  j["trained_on"] = {
+      {"data", f.data}, {"rows", table.rows()}, {"seed", f.seed}, {"time", cgpip::utc_timestamp()}};
+  cgpip::write_file_atomically(f.out, j.dump(1) + "\n");
+  if (model.triangulation_failures() > 0) {
+    std::cerr << "icv-learn-loc: " << model.triangulation_failures()
+              << " training rows could not be triangulated and were left out\n";
+  }
+  return icv_tools::kExitOk;
+}
+
+int run_predict(const std::string& model_file, const std::string& data, const std::string& out) {
+  icv_tools::require_writable_file(out, "--out");
+  const loc::Localiser model =
+      loc::Localiser::from_json(cgpip::read_json_file(model_file, "--model"), model_file);
+  const loc::Table table = loc::read_csv(data);
+  const Eigen::MatrixXd p = model.predict(table);
+  cgpip::write_file_atomically(out, loc::to_csv(model.spec().targets, p));
+  long missing = 0;
+  for (Eigen::Index r = 0; r < p.rows(); ++r) missing += p.row(r).allFinite() ? 0 : 1;
+  if (missing > 0) std::cerr << "icv-learn-loc: " << missing << " rows without a position (nan)\n";
+  return icv_tools::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Learned 3D localisation from blob centres in both eyes and the robot's encoders."};
+  app.require_subcommand(1);
+  Flags train_flags, compare_flags;
+  CLI::App* train = app.add_subcommand("train", "Train a localiser (and/or cross-validate it with --cv K)");
+  add_common(train, train_flags);
+  train->add_option("--method", train_flags.method, "ann, hybrid or geometric")->capture_default_str();
+  train->add_option("--out", train_flags.out, "The model (JSON); optional with --cv");
+  CLI::App* compare = app.add_subcommand("compare", "Cross-validate several methods on the same folds");
+  add_common(compare, compare_flags);
+  compare_flags.cv = 5;
+  compare->get_option("--cv")->capture_default_str();
+  compare->add_option("--methods", compare_flags.methods, "Methods to compare")->capture_default_str();
+  std::string model_file, pred_data, pred_out;
+  CLI::App* predict = app.add_subcommand("predict", "Predict the targets of every row");
+  predict->add_option("--model", model_file, "A model from train --out")->required();
+  predict->add_option("--data", pred_data, "Rows (CSV with a header)")->required();
+  predict->add_option("--out", pred_out, "Predictions (CSV, header = the target names)")->required();
+
+  return icv_tools::run_tool("icv-learn-loc", app, argc, argv, [&]() -> int {
+    if (*train) return run_train(train_flags);
+    if (*predict) return run_predict(model_file, pred_data, pred_out);
+    if (compare_flags.cv < 2) throw cgpip::InputError("--cv: compare needs at least 2 folds");
+    std::vector<loc::Method> methods;
+    for (const auto& m : loc::split_names(compare_flags.methods, "--methods")) {
+      methods.push_back(loc::method_from_string(m));
+    }
+    return run_cv(compare_flags, methods);
+  });
+}
