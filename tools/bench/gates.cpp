@@ -1,17 +1,13 @@
 // Gates: minimum MCC, maximum ms a frame, and no regression against an earlier report.
-#include <cstdio>
 #include <map>
 
 #include "bench/bench.hpp"
+#include "bench/svg.hpp"
 
 namespace icv_bench {
 namespace {
 
-std::string fixed(double v, int digits = 3) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
-  return buffer;
-}
+std::string fixed(double v, int digits = 3) { return svg::fixed(v, digits); }
 
 // The figures a gate looks at: test MCC (suite: the median over seeds) and ms a frame.
 struct Figures {

@@ -1,49 +1,15 @@
 // The Markdown and JUnit forms of a report.
-#include <cstdio>
 #include <limits>
 #include <string>
 
 #include "bench/report.hpp"
+#include "bench/svg.hpp"
 
 namespace icv_bench {
 namespace {
 
-std::string fixed(double v, int digits = 3) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
-  return buffer;
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        // Control characters other than tab and newline are not allowed in XML 1.0.
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n') {
-          out += ' ';
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out;
-}
+std::string fixed(double v, int digits = 3) { return svg::fixed(v, digits); }
+std::string xml_escape(const std::string& s) { return svg::escape(s); }
 
 std::string cell(std::string s) {  // a Markdown table cell: no pipes or newlines
   for (char& c : s) {

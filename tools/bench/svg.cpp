@@ -30,7 +30,9 @@ std::string escape(std::string_view text) {
         out += "&#39;";
         break;
       default:
-        out += c;
+        // Control characters other than tab, newline and return are not allowed in XML 1.0
+        // (JUnit) and mean nothing in HTML.
+        out += (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') ? ' ' : c;
     }
   }
   return out;

@@ -11,7 +11,8 @@
 
 namespace icv_bench::svg {
 
-// Escapes text for HTML and SVG, in content and in quoted attribute values alike.
+// Escapes text for HTML, SVG and XML (JUnit), in content and in quoted attribute values alike;
+// control characters other than tab, newline and return become spaces.
 std::string escape(std::string_view text);
 
 // The value with `decimals` digits after the point; "–" when it is not finite.
