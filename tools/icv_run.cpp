@@ -202,7 +202,14 @@ int run(const Flags& f) {
     input = icv::make_mono_input(open(f.source, "--source", source_options));
   }
 
-  // Every output is checked before the first frame.
+  // The localiser's inputs are checked before any output folder is made.
+  std::unique_ptr<icv::Stage> localisation;
+  if (!f.localiser.empty()) localisation = localisation_stage(f, stereo, names);
+
+  // Every output is checked before the first frame; the checks that make folders come last.
+  if (!f.record.empty() && std::filesystem::exists(f.record) && !std::filesystem::is_empty(f.record)) {
+    throw cgpip::InputError("--record '" + f.record + "': the folder exists and is not empty");
+  }
   if (!f.detections.empty() && f.detections != "-")
     icv_tools::require_writable_file(f.detections, "--detections");
   if (!f.stats.empty()) icv_tools::require_writable_file(f.stats, "--stats");
@@ -215,9 +222,6 @@ int run(const Flags& f) {
   }
   if (!f.masks.empty()) icv_tools::require_writable_dir(f.masks, "--masks");
   if (!f.record.empty()) {
-    if (std::filesystem::exists(f.record) && !std::filesystem::is_empty(f.record)) {
-      throw cgpip::InputError("--record '" + f.record + "': the folder exists and is not empty");
-    }
     icv_tools::require_writable_dir(f.record, "--record");
   }
 
@@ -226,7 +230,7 @@ int run(const Flags& f) {
   stages.push_back(icv::make_channels_stage(filters));
   stages.push_back(icv::make_filters_stage(filters));
   stages.push_back(icv::make_blobs_stage({f.min_area, f.max_blobs, f.open_radius, f.close_radius}));
-  if (!f.localiser.empty()) stages.push_back(localisation_stage(f, stereo, names));
+  if (localisation) stages.push_back(std::move(localisation));
   std::vector<std::unique_ptr<icv::Sink>> sinks;
   if (!f.detections.empty()) sinks.push_back(icv::make_detections_sink(f.detections, names));
   if (!f.masks.empty()) sinks.push_back(icv::make_masks_sink(f.masks, names, eyes));

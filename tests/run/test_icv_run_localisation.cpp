@@ -177,11 +177,13 @@ TEST(IcvRunLocalisation, BadLocaliserInputIsOneLineAndExitStatus2) {
        "both eyes"},
   };
   for (const auto& [args, expected] : cases) {
-    const auto r = run_tool("icv-run", args + " --detections " + q(dir / "d.jsonl"), dir);
+    const auto r =
+        run_tool("icv-run", args + " --detections " + q(dir / "d.jsonl") + " --masks " + q(dir / "m"), dir);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
     EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
     EXPECT_NE(r.err.find(expected), std::string::npos) << args << "\n" << r.err;
     EXPECT_FALSE(fs::exists(dir / "d.jsonl"));
+    EXPECT_FALSE(fs::exists(dir / "m")) << "no output folder either";
   }
 }
 
