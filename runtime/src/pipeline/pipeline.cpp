@@ -4,9 +4,12 @@
 #include <tbb/parallel_pipeline.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <limits>
+#include <mutex>
 
 namespace icv {
 namespace {
@@ -159,13 +162,27 @@ RunStats Pipeline::run() {
   std::int64_t delivered = 0;
   const Clock::time_point start = Clock::now();
 
+  // A failing stage or sink must not throw through TBB: a cancelled parallel_pipeline never
+  // destroys the frames in flight. The first failure is kept; the input stops, the frames from the
+  // failed one on are not written, and it is rethrown once every sink is finished.
   std::exception_ptr failure;
+  std::mutex failure_mutex;
+  std::atomic<std::int64_t> failed_at{std::numeric_limits<std::int64_t>::max()};
+  const auto record_failure = [&](std::int64_t index) {
+    const std::lock_guard<std::mutex> lock(failure_mutex);
+    if (!failure) failure = std::current_exception();
+    if (index < failed_at.load()) failed_at.store(index);
+  };
   try {
     tbb::parallel_pipeline(std::max<std::size_t>(1, options_.max_in_flight),
                            tbb::make_filter<void, std::shared_ptr<FrameData>>(
                                tbb::filter_mode::serial_in_order,
                                [&](tbb::flow_control& control) -> std::shared_ptr<FrameData> {
                                  while (true) {
+                                   if (failed_at.load() != std::numeric_limits<std::int64_t>::max()) {
+                                     control.stop();
+                                     return nullptr;
+                                   }
                                    if ((options_.max_frames >= 0 && delivered >= options_.max_frames) ||
                                        (options_.should_stop && options_.should_stop())) {
                                      stats.interrupted = options_.should_stop && options_.should_stop();
@@ -209,22 +226,33 @@ RunStats Pipeline::run() {
                                tbb::make_filter<std::shared_ptr<FrameData>, std::shared_ptr<FrameData>>(
                                    tbb::filter_mode::parallel,
                                    [&](std::shared_ptr<FrameData> frame) {
-                                     for (std::size_t s = 0; s < stages_.size(); ++s) {
+                                     try {
+                                       for (std::size_t s = 0; s < stages_.size(); ++s) {
+                                         const Clock::time_point t = Clock::now();
+                                         stages_[s]->process(*frame);
+                                         frame->stage_ms[s + 1] = ms_between(t, Clock::now());
+                                       }
                                        const Clock::time_point t = Clock::now();
-                                       stages_[s]->process(*frame);
-                                       frame->stage_ms[s + 1] = ms_between(t, Clock::now());
+                                       for (std::size_t k = 0; k < sinks_.size(); ++k)
+                                         frame->prepared[k] = sinks_[k]->prepare(*frame);
+                                       frame->stage_ms.back() = ms_between(t, Clock::now());
+                                     } catch (...) {
+                                       record_failure(frame->index);
                                      }
-                                     const Clock::time_point t = Clock::now();
-                                     for (std::size_t k = 0; k < sinks_.size(); ++k)
-                                       frame->prepared[k] = sinks_[k]->prepare(*frame);
-                                     frame->stage_ms.back() = ms_between(t, Clock::now());
                                      return frame;
                                    }) &
                                tbb::make_filter<std::shared_ptr<FrameData>, void>(
                                    tbb::filter_mode::serial_in_order, [&](std::shared_ptr<FrameData> frame) {
+                                     if (frame->index >= failed_at.load())
+                                       return;  // after a failure: not written
                                      const Clock::time_point t = Clock::now();
-                                     for (std::size_t k = 0; k < sinks_.size(); ++k)
-                                       sinks_[k]->write(*frame, frame->prepared[k]);
+                                     try {
+                                       for (std::size_t k = 0; k < sinks_.size(); ++k)
+                                         sinks_[k]->write(*frame, frame->prepared[k]);
+                                     } catch (...) {
+                                       record_failure(frame->index);
+                                       return;
+                                     }
                                      const Clock::time_point done = Clock::now();
                                      frame->stage_ms.back() += ms_between(t, done);
                                      latencies.push_back(ms_between(frame->arrival, done));
