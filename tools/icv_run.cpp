@@ -174,13 +174,9 @@ int run(const Flags& f) {
     names.push_back(filters->back().name);
   }
   if (f.compile_only) {
-    for (const auto& spec : f.filters) {
-      const auto eq = spec.find('=');
-      const std::filesystem::path path = spec.substr(eq + 1);
-      const std::string ext = path.extension().string();
-      if (ext == ".cpp" || ext == ".cc" || ext == ".cxx") {
-        std::cout << spec.substr(0, eq) << " " << icv::compile_filter(path, compile).string() << "\n";
-      }
+    // load_named_filter compiled them already: print where each plugin is.
+    for (const auto& nf : *filters) {
+      if (!nf.plugin.empty()) std::cout << nf.name << " " << nf.plugin.string() << "\n";
     }
     return icv_tools::kExitOk;
   }

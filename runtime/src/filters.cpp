@@ -105,7 +105,7 @@ NamedFilter load_named_filter(const std::string& spec, const CompileOptions& opt
   if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
     throw cgpip::InputError("--filter " + spec + ": expected NAME=PATH");
   }
-  NamedFilter named{spec.substr(0, eq), spec.substr(eq + 1), nullptr};
+  NamedFilter named{spec.substr(0, eq), spec.substr(eq + 1), nullptr, {}};
   for (const char c : named.name) {
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') {
       throw cgpip::InputError("--filter " + spec + ": the name may hold letters, digits, '_', '-', '.'");
@@ -115,7 +115,8 @@ NamedFilter load_named_filter(const std::string& spec, const CompileOptions& opt
     if (has_extension(named.path, {".json"})) {
       named.filter = make_genome_filter(cgpip::load_genome(named.path.string()));
     } else if (has_extension(named.path, {".cpp", ".cc", ".cxx"})) {
-      named.filter = load_plugin(compile_filter(named.path, options), "cpp");
+      named.plugin = compile_filter(named.path, options);
+      named.filter = load_plugin(named.plugin, "cpp");
     } else if (has_extension(named.path, {".so"})) {
       named.filter = load_plugin(named.path);
     } else {

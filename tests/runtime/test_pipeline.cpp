@@ -100,7 +100,7 @@ icv::FilterSet bright_filter(int max_side = 0) {
   g.max_side = max_side;
   g.mcc = 0.9;
   auto filters = std::make_shared<std::vector<icv::NamedFilter>>();
-  filters->push_back({"bright", "bright.json", icv::make_genome_filter(g)});
+  filters->push_back({"bright", "bright.json", icv::make_genome_filter(g), {}});
   return filters;
 }
 

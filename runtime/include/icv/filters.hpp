@@ -51,6 +51,7 @@ struct NamedFilter {
   std::string name;
   std::filesystem::path path;
   std::shared_ptr<const Filter> filter;
+  std::filesystem::path plugin;  // a .cpp's compiled plugin (in the cache); empty otherwise
 };
 
 // "NAME=PATH": PATH ending in .json (genome), .cpp/.cc/.cxx (compiled), .so (plugin).
