@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "cgpip/rng.hpp"
 
@@ -10,13 +11,15 @@ namespace cgpip {
 
 namespace {
 
-// The image of slot `slot` for image `i`: a channel, or an earlier step's output.
-const cv::Mat& slot_image(int slot, const Channels& channels, const std::vector<cv::Mat>& steps) {
+// The image of slot `slot` for image `i`: a channel, or an earlier step's output. Steps are seen
+// through pointers (to the parent's cached images or to this run's), so that reusing an image
+// costs no reference count.
+const cv::Mat& slot_image(int slot, const Channels& channels, const std::vector<const cv::Mat*>& steps) {
   return slot < kNumChannels ? channels[static_cast<std::size_t>(slot)]
-                             : steps[static_cast<std::size_t>(slot - kNumChannels)];
+                             : *steps[static_cast<std::size_t>(slot - kNumChannels)];
 }
 
-cv::Mat run_step(const Step& s, const Channels& channels, const std::vector<cv::Mat>& outputs) {
+cv::Mat run_step(const Step& s, const Channels& channels, const std::vector<const cv::Mat*>& outputs) {
   const FunctionSpec& spec = function_table()[static_cast<std::size_t>(s.function)];
   if (spec.input_move != InputMove::kNone) return channels[static_cast<std::size_t>(s.channel)];
   const cv::Mat& a = slot_image(s.src0, channels, outputs);
@@ -72,6 +75,7 @@ TrainingSet make_training_set(const std::vector<LabelledImage>& images, const Au
   for (const auto& li : images) {
     set.inputs.push_back(make_channels(li.image));
     set.masks.push_back(li.mask);
+    set.coded_masks.push_back(code_mask(li.mask));
   }
   set.originals = static_cast<int>(images.size());
   Rng rng(seed ^ 0x4155474dULL);
@@ -80,6 +84,7 @@ TrainingSet make_training_set(const std::vector<LabelledImage>& images, const Au
       const LabelledImage a = augment(li, config, rng);
       set.inputs.push_back(make_channels(a.image));
       set.masks.push_back(a.mask);
+      set.coded_masks.push_back(code_mask(a.mask));
     }
   }
   return set;
@@ -108,28 +113,34 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
     }
   }
   // Image by image, so that a step's input is usually still in cache when the step runs.
-  std::vector<std::vector<cv::Mat>> outputs(n_images, std::vector<cv::Mat>(n_steps));
+  std::vector<std::vector<cv::Mat>> computed(n_images, std::vector<cv::Mat>(n_steps));
+  std::vector<const cv::Mat*> view(n_steps, nullptr);
   Evaluation e;
   for (std::size_t i = 0; i < n_images; ++i) {
-    std::vector<cv::Mat>& mine = outputs[i];
     for (std::size_t j = 0; j < n_steps; ++j) {
       if (from_parent[j]) {
-        mine[j] = (*from_parent[j])[i];
+        view[j] = &(*from_parent[j])[i];
       } else if (same_as[j] >= 0) {
-        mine[j] = mine[static_cast<std::size_t>(same_as[j])];
+        view[j] = view[static_cast<std::size_t>(same_as[j])];
       } else {
-        mine[j] = run_step(ph.steps[j], set.inputs[i], mine);
+        computed[i][j] = run_step(ph.steps[j], set.inputs[i], view);
+        view[j] = &computed[i][j];
       }
     }
-    e.counts +=
-        count_thresholded(slot_image(ph.output_slot, set.inputs[i], mine), ph.threshold, set.masks[i]);
+    const cv::Mat& result = slot_image(ph.output_slot, set.inputs[i], view);
+    e.counts += i < set.coded_masks.size() ? count_thresholded(result, ph.threshold, set.coded_masks[i])
+                                           : count_thresholded(result, ph.threshold, set.masks[i]);
   }
   if (out) {
     for (std::size_t j = 0; j < n_steps; ++j) {
       auto& slot = (*out)[ph.steps[j].key];
-      if (!slot.empty()) continue;
-      slot.resize(n_images);
-      for (std::size_t i = 0; i < n_images; ++i) slot[i] = outputs[i][j];
+      if (!slot.empty()) continue;  // a step with the same subgraph as an earlier one
+      if (from_parent[j]) {
+        slot = *from_parent[j];
+      } else {
+        slot.resize(n_images);
+        for (std::size_t i = 0; i < n_images; ++i) slot[i] = std::move(computed[i][j]);
+      }
     }
   }
   e.mcc = mcc(e.counts);
@@ -140,8 +151,12 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
 
 cv::Mat run_phenotype(const Phenotype& ph, const Channels& channels) {
   std::vector<cv::Mat> outputs(ph.steps.size());
-  for (std::size_t j = 0; j < ph.steps.size(); ++j) outputs[j] = run_step(ph.steps[j], channels, outputs);
-  return slot_image(ph.output_slot, channels, outputs);
+  std::vector<const cv::Mat*> view(ph.steps.size(), nullptr);
+  for (std::size_t j = 0; j < ph.steps.size(); ++j) {
+    outputs[j] = run_step(ph.steps[j], channels, view);
+    view[j] = &outputs[j];
+  }
+  return slot_image(ph.output_slot, channels, view);
 }
 
 cv::Mat apply_filter(const LoadedGenome& genome, const cv::Mat& image_bgr8) {

@@ -1,6 +1,11 @@
 #include "cgpip/fitness.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace cgpip {
 
@@ -35,6 +40,116 @@ Counts count_thresholded(const cv::Mat& values, float threshold, const cv::Mat& 
     c.tn += n_bg - pos_bg;
   }
   return c;
+}
+
+CodedMask code_mask(const cv::Mat& mask8) {
+  CV_Assert(mask8.type() == CV_8UC1);
+  CodedMask m;
+  m.size = mask8.size();
+  m.words_per_row = (mask8.cols + 63) / 64;
+  const std::size_t words = static_cast<std::size_t>(m.words_per_row) * static_cast<std::size_t>(mask8.rows);
+  m.object_bits.assign(words, 0);
+  m.background_bits.assign(words, 0);
+  for (int y = 0; y < mask8.rows; ++y) {
+    const unsigned char* p = mask8.ptr<unsigned char>(y);
+    std::uint64_t* ob = m.object_bits.data() + static_cast<std::size_t>(y) * m.words_per_row;
+    std::uint64_t* bg = m.background_bits.data() + static_cast<std::size_t>(y) * m.words_per_row;
+    for (int x = 0; x < mask8.cols; ++x) {
+      const std::uint64_t bit = std::uint64_t{1} << (x % 64);
+      if (p[x] == 255) ob[x / 64] |= bit;
+      if (p[x] == 0) bg[x / 64] |= bit;
+      m.objects += p[x] == 255;
+      m.background += p[x] == 0;
+    }
+  }
+  return m;
+}
+
+namespace {
+
+// Bit i of the result: v[i] > threshold, for i < n <= 64.
+std::uint64_t above_bits_scalar(const float* v, int n, float threshold) {
+  std::uint64_t bits = 0;
+  for (int i = 0; i < n; ++i) bits |= std::uint64_t{v[i] > threshold} << i;
+  return bits;
+}
+
+// Object and background pixels above the threshold in one row: the row as bits (64 values a
+// word), AND the mask's bits, count.
+using RowCounter = void (*)(const float*, int, float, const std::uint64_t*, const std::uint64_t*,
+                            std::int64_t&, std::int64_t&);
+
+void count_row_generic(const float* v, int cols, float threshold, const std::uint64_t* ob,
+                       const std::uint64_t* bg, std::int64_t& tp, std::int64_t& fp) {
+  int k = 0;
+#if defined(__SSE2__)
+  // cmpps "greater than" is ordered: false for NaN, like the scalar `>`.
+  const __m128 t = _mm_set1_ps(threshold);
+  for (; 64 * (k + 1) <= cols; ++k) {
+    const float* p = v + 64 * k;
+    std::uint64_t bits = 0;
+    for (int i = 0; i < 16; ++i)
+      bits |= static_cast<std::uint64_t>(_mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(p + 4 * i), t)))
+              << (4 * i);
+    tp += std::popcount(bits & ob[k]);
+    fp += std::popcount(bits & bg[k]);
+  }
+#endif
+  for (; 64 * k < cols; ++k) {
+    const std::uint64_t bits = above_bits_scalar(v + 64 * k, std::min(64, cols - 64 * k), threshold);
+    tp += std::popcount(bits & ob[k]);
+    fp += std::popcount(bits & bg[k]);
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx2,popcnt")]] void count_row_avx2(const float* v, int cols, float threshold,
+                                                   const std::uint64_t* ob, const std::uint64_t* bg,
+                                                   std::int64_t& tp, std::int64_t& fp) {
+  const __m256 t = _mm256_set1_ps(threshold);
+  int k = 0;
+  for (; 64 * (k + 1) <= cols; ++k) {
+    const float* p = v + 64 * k;
+    std::uint64_t bits = 0;
+    for (int i = 0; i < 8; ++i) {
+      const __m256 above = _mm256_cmp_ps(_mm256_loadu_ps(p + 8 * i), t, _CMP_GT_OQ);
+      bits |= static_cast<std::uint64_t>(_mm256_movemask_ps(above)) << (8 * i);
+    }
+    tp += static_cast<std::int64_t>(_mm_popcnt_u64(bits & ob[k]));
+    fp += static_cast<std::int64_t>(_mm_popcnt_u64(bits & bg[k]));
+  }
+  for (; 64 * k < cols; ++k) {
+    const std::uint64_t bits = above_bits_scalar(v + 64 * k, std::min(64, cols - 64 * k), threshold);
+    tp += static_cast<std::int64_t>(_mm_popcnt_u64(bits & ob[k]));
+    fp += static_cast<std::int64_t>(_mm_popcnt_u64(bits & bg[k]));
+  }
+}
+#endif
+
+RowCounter row_counter() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt")) return count_row_avx2;
+#endif
+  return count_row_generic;
+}
+
+}  // namespace
+
+Counts count_thresholded(const cv::Mat& values, float threshold, const CodedMask& mask) {
+  CV_Assert(values.type() == CV_32FC1 && values.size() == mask.size);
+  static const RowCounter count_row_fn = row_counter();
+  std::int64_t tp = 0, fp = 0;
+  for (int y = 0; y < values.rows; ++y) {
+    const std::size_t offset = static_cast<std::size_t>(y) * mask.words_per_row;
+    count_row_fn(values.ptr<float>(y), values.cols, threshold, mask.object_bits.data() + offset,
+                 mask.background_bits.data() + offset, tp, fp);
+  }
+  Counts counts;
+  counts.tp = tp;
+  counts.fn = mask.objects - tp;
+  counts.fp = fp;
+  counts.tn = mask.background - fp;
+  return counts;
 }
 
 Counts count_binary(const cv::Mat& prediction8, const cv::Mat& mask8) {

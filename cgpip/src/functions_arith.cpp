@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "kernels.hpp"
 
@@ -11,14 +14,56 @@ namespace cgpip::detail {
 
 using cv::Mat;
 
+namespace {
+
+// cmpord + and: NaN -> +0; max(v, lo) = v > lo ? v : lo; min(v, hi) = v < hi ? v : hi. For every
+// non-NaN v that is clampf's result (at v == -kLimit or kLimit both give the bound).
+void clamp_span_baseline(float* d, int n) {
+  int x = 0;
+#if defined(__SSE2__)
+  const __m128 lo = _mm_set1_ps(-kLimit), hi = _mm_set1_ps(kLimit);
+  for (; x + 4 <= n; x += 4) {
+    __m128 v = _mm_loadu_ps(d + x);
+    v = _mm_and_ps(v, _mm_cmpord_ps(v, v));
+    _mm_storeu_ps(d + x, _mm_min_ps(_mm_max_ps(v, lo), hi));
+  }
+#endif
+  for (; x < n; ++x) d[x] = clampf(d[x]);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx2")]] void clamp_span_avx2(float* d, int n) {
+  int x = 0;
+  const __m256 lo = _mm256_set1_ps(-kLimit), hi = _mm256_set1_ps(kLimit);
+  for (; x + 8 <= n; x += 8) {
+    __m256 v = _mm256_loadu_ps(d + x);
+    v = _mm256_and_ps(v, _mm256_cmp_ps(v, v, _CMP_ORD_Q));
+    _mm256_storeu_ps(d + x, _mm256_min_ps(_mm256_max_ps(v, lo), hi));
+  }
+  for (; x < n; ++x) d[x] = clampf(d[x]);
+}
+#endif
+
+using ClampSpan = void (*)(float*, int);
+ClampSpan pick_clamp_span() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (__builtin_cpu_supports("avx2")) return clamp_span_avx2;
+#endif
+  return clamp_span_baseline;
+}
+
+}  // namespace
+
+void clamp_span(float* d, int n) {
+  static const ClampSpan impl = pick_clamp_span();
+  impl(d, n);
+}
+
 void sanitize(Mat& m) {
   const bool flat = m.isContinuous();
   const int rows = flat ? 1 : m.rows;
   const int cols = flat ? m.rows * m.cols : m.cols;
-  for (int y = 0; y < rows; ++y) {
-    float* d = m.ptr<float>(y);
-    for (int x = 0; x < cols; ++x) d[x] = clampf(d[x]);
-  }
+  for (int y = 0; y < rows; ++y) clamp_span(m.ptr<float>(y), cols);
 }
 
 // The integer shrink factor 2, 3 or 4 from |p0| (thirds of [0, 255]). Integer factors take
@@ -37,9 +82,16 @@ Mat to_u8(const Mat& a) {
 
 // ---- input / constant ----
 
-Mat k_const(const Mat& a, const Mat&, const Params& p) {
-  return Mat(a.size(), CV_32FC1, cv::Scalar(real_param(p.p0)));
+namespace {
+// An image filled with v (std::fill vectorises; Mat(size, type, Scalar) converts per pixel).
+Mat constant_image(cv::Size size, float v) {
+  Mat out(size, CV_32FC1);
+  std::fill_n(out.ptr<float>(), out.total(), v);
+  return out;
 }
+}  // namespace
+
+Mat k_const(const Mat& a, const Mat&, const Params& p) { return constant_image(a.size(), real_param(p.p0)); }
 
 // Outputs are immutable by convention, so the identity may share the input's buffer (copied only
 // when it is a non-continuous view, since outputs must be continuous).
@@ -65,7 +117,8 @@ Mat k_div(const Mat& a, const Mat& b, const Params&) {
     const float* t = b.ptr<float>(y);
     float* d = out.ptr<float>(y);
     for (int x = 0; x < a.cols; ++x) d[x] = std::abs(t[x]) < 1e-6f ? 1.0f : t[x];
-    for (int x = 0; x < a.cols; ++x) d[x] = clampf(s[x] / d[x]);
+    for (int x = 0; x < a.cols; ++x) d[x] = s[x] / d[x];
+    clamp_span(d, a.cols);
   }
   return out;
 }
@@ -190,9 +243,7 @@ Mat k_in_range(const Mat& a, const Mat&, const Params& p) {
 namespace {
 // Min and max in double, ignoring nothing: inputs are finite by contract.
 void min_max(const Mat& a, double& lo, double& hi) { cv::minMaxLoc(a, &lo, &hi); }
-Mat filled(const Mat& a, double v) {
-  return Mat(a.size(), CV_32FC1, cv::Scalar(clampf(static_cast<float>(v))));
-}
+Mat filled(const Mat& a, double v) { return constant_image(a.size(), clampf(static_cast<float>(v))); }
 }  // namespace
 
 Mat k_min_value(const Mat& a, const Mat&, const Params&) {

@@ -13,59 +13,51 @@ using cv::Mat;
 
 namespace {
 
-// Square structuring element of side 2 n(p1) + 1.
-// Side at most 17: the cost grows with the side and wider squares rarely pay on 320x240 frames.
-Mat morph(const Mat& a, int op, int p1) {
-  const int side = 2 * std::min(iterations_or_half(p1), 8) + 1;
-  const Mat se = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(side, side));
-  Mat out;
-  cv::morphologyEx(a, out, op, se, cv::Point(-1, -1), 1, kBorder);
-  return out;
-}
+// Side of the square structuring element: 2 n(p1) + 1, at most 17 (the cost grows with the side
+// and wider squares rarely pay on 320x240 frames).
+int morph_side(int p1) { return 2 * std::min(iterations_or_half(p1), 8) + 1; }
 
 // Sobel / Laplacian aperture: 2 min(|p1|, 3) + 1, one of 1, 3, 5, 7.
 int aperture(int p1) { return 2 * std::min(std::abs(int_param(p1)), 3) + 1; }
 
 }  // namespace
 
-Mat local_min(const Mat& a, int w, int h) {
-  Mat out;
-  cv::erode(a, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(w, h)), cv::Point(-1, -1), 1, kBorder);
-  return out;
-}
-
-Mat local_max(const Mat& a, int w, int h) {
-  Mat out;
-  cv::dilate(a, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(w, h)), cv::Point(-1, -1), 1,
-             kBorder);
-  return out;
-}
-
-Mat local_mean(const Mat& a, int w, int h) {
-  Mat out;
-  cv::boxFilter(a, out, CV_32F, cv::Size(w, h), cv::Point(-1, -1), true, kBorder);
-  return out;
-}
-
 // ---- morphology (min / max select input values: no clamp needed, except for differences) ----
 
-Mat k_dilate(const Mat& a, const Mat&, const Params& p) { return morph(a, cv::MORPH_DILATE, p.p1); }
-Mat k_erode(const Mat& a, const Mat&, const Params& p) { return morph(a, cv::MORPH_ERODE, p.p1); }
-Mat k_open(const Mat& a, const Mat&, const Params& p) { return morph(a, cv::MORPH_OPEN, p.p1); }
-Mat k_close(const Mat& a, const Mat&, const Params& p) { return morph(a, cv::MORPH_CLOSE, p.p1); }
+// cv::morphologyEx with a square is these compositions of cv::erode / cv::dilate (which
+// local_min / local_max equal bit for bit), and its differences are plain float subtractions.
+Mat k_dilate(const Mat& a, const Mat&, const Params& p) {
+  const int k = morph_side(p.p1);
+  return local_max(a, k, k);
+}
+Mat k_erode(const Mat& a, const Mat&, const Params& p) {
+  const int k = morph_side(p.p1);
+  return local_min(a, k, k);
+}
+Mat k_open(const Mat& a, const Mat&, const Params& p) {
+  const int k = morph_side(p.p1);
+  return local_max(local_min(a, k, k), k, k);
+}
+Mat k_close(const Mat& a, const Mat&, const Params& p) {
+  const int k = morph_side(p.p1);
+  return local_min(local_max(a, k, k), k, k);
+}
 Mat k_morph_gradient(const Mat& a, const Mat&, const Params& p) {
-  Mat out = morph(a, cv::MORPH_GRADIENT, p.p1);
-  sanitize(out);
+  const int k = morph_side(p.p1);
+  Mat out = local_max(a, k, k);
+  combine_into(out, local_min(a, k, k), [](float dilated, float eroded) { return dilated - eroded; });
   return out;
 }
 Mat k_tophat(const Mat& a, const Mat&, const Params& p) {
-  Mat out = morph(a, cv::MORPH_TOPHAT, p.p1);
-  sanitize(out);
+  const int k = morph_side(p.p1);
+  Mat out = local_max(local_min(a, k, k), k, k);
+  combine_into(out, a, [](float opened, float x) { return x - opened; });
   return out;
 }
 Mat k_blackhat(const Mat& a, const Mat&, const Params& p) {
-  Mat out = morph(a, cv::MORPH_BLACKHAT, p.p1);
-  sanitize(out);
+  const int k = morph_side(p.p1);
+  Mat out = local_min(local_max(a, k, k), k, k);
+  combine_into(out, a, [](float closed, float x) { return closed - x; });
   return out;
 }
 
@@ -216,10 +208,10 @@ Mat k_local_avg(const Mat& a, const Mat&, const Params& p) {
 Mat k_local_std(const Mat& a, const Mat&, const Params& p) {
   const cv::Size k(odd_kernel_size(p.p1), odd_kernel_size(p.p2));
   // Not cv::sqrBoxFilter: OpenCV 4.6 rejects BORDER_ISOLATED there.
-  Mat m, m2, sq;
+  Mat sq;
   cv::multiply(a, a, sq);
-  cv::boxFilter(a, m, CV_32F, k, cv::Point(-1, -1), true, kBorder);
-  cv::boxFilter(sq, m2, CV_32F, k, cv::Point(-1, -1), true, kBorder);
+  Mat m = local_mean(a, k.width, k.height);
+  const Mat m2 = local_mean(sq, k.width, k.height);
   // Variance into m, NaN (from inf - inf) as 0 and at most kLimit^2, so the sqrt is <= kLimit.
   for (int y = 0; y < m.rows; ++y) {
     float* e = m.ptr<float>(y);
@@ -248,7 +240,8 @@ Mat k_local_normalise(const Mat& a, const Mat&, const Params& p) {
       const float r = range[x] - d[x];
       range[x] = r > 0.0f ? r : 1.0f;
     }
-    for (int x = 0; x < a.cols; ++x) d[x] = clampf(255.0f * ((s[x] - d[x]) / range[x]));
+    for (int x = 0; x < a.cols; ++x) d[x] = 255.0f * ((s[x] - d[x]) / range[x]);
+    clamp_span(d, a.cols);
   }
   return lo;
 }

@@ -144,15 +144,12 @@ Mat k_rescale(const Mat& a, const Mat&, const Params& p) {
 Mat k_distance_transform(const Mat& a, const Mat&, const Params& p) {
   const float c = real_param(p.p0);
   Mat bin(a.size(), CV_8UC1);
-  int zeros = 0;
   for (int y = 0; y < a.rows; ++y) {
     const float* s = a.ptr<float>(y);
     uchar* d = bin.ptr<uchar>(y);
-    for (int x = 0; x < a.cols; ++x) {
-      d[x] = s[x] > c ? 255 : 0;
-      zeros += d[x] == 0;
-    }
+    for (int x = 0; x < a.cols; ++x) d[x] = s[x] > c ? 255 : 0;  // vectorises without the count
   }
+  const int zeros = static_cast<int>(bin.total()) - cv::countNonZero(bin);
   // No background pixel at all: every distance is "infinite"; define it as rows + cols.
   if (zeros == 0) return Mat(a.size(), CV_32FC1, cv::Scalar(a.rows + a.cols));
   Mat out;

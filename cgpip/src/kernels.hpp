@@ -38,6 +38,14 @@ int shrink_factor(float p0);
 // In-place clamp of an image this kernel owns (see the output policy above).
 void sanitize(cv::Mat& m);
 
+// d[i] = clampf(d[i]) for i < n with SSE / AVX2 min and max (GCC makes four compares and
+// selects of the scalar clampf, and no AVX2 without a target); the same values as clampf.
+void clamp_span(float* d, int n);
+
+// The loops below first compute f over a block of at most kBlock pixels, then clamp the block
+// while it is still in L1: two tight vectorised loops instead of one fused, select-heavy one.
+inline constexpr int kBlock = 1024;
+
 // out[i] = clampf(f(a[i])), into a new continuous image.
 template <class F>
 cv::Mat map1(const cv::Mat& a, F f) {
@@ -48,7 +56,11 @@ cv::Mat map1(const cv::Mat& a, F f) {
   for (int y = 0; y < rows; ++y) {
     const float* s = a.ptr<float>(y);
     float* d = out.ptr<float>(y);
-    for (int x = 0; x < cols; ++x) d[x] = clampf(f(s[x]));
+    for (int x0 = 0; x0 < cols; x0 += kBlock) {
+      const int n = std::min(kBlock, cols - x0);
+      for (int x = x0; x < x0 + n; ++x) d[x] = f(s[x]);
+      clamp_span(d + x0, n);
+    }
   }
   return out;
 }
@@ -64,7 +76,11 @@ cv::Mat map2(const cv::Mat& a, const cv::Mat& b, F f) {
     const float* s = a.ptr<float>(y);
     const float* t = b.ptr<float>(y);
     float* d = out.ptr<float>(y);
-    for (int x = 0; x < cols; ++x) d[x] = clampf(f(s[x], t[x]));
+    for (int x0 = 0; x0 < cols; x0 += kBlock) {
+      const int n = std::min(kBlock, cols - x0);
+      for (int x = x0; x < x0 + n; ++x) d[x] = f(s[x], t[x]);
+      clamp_span(d + x0, n);
+    }
   }
   return out;
 }
@@ -75,7 +91,11 @@ void combine_into(cv::Mat& dst, const cv::Mat& src, F f) {
   for (int y = 0; y < dst.rows; ++y) {
     float* d = dst.ptr<float>(y);
     const float* s = src.ptr<float>(y);
-    for (int x = 0; x < dst.cols; ++x) d[x] = clampf(f(d[x], s[x]));
+    for (int x0 = 0; x0 < dst.cols; x0 += kBlock) {
+      const int n = std::min(kBlock, dst.cols - x0);
+      for (int x = x0; x < x0 + n; ++x) d[x] = f(d[x], s[x]);
+      clamp_span(d + x0, n);
+    }
   }
 }
 
@@ -85,7 +105,9 @@ void magnitude_into(cv::Mat& x, const cv::Mat& y);
 // A saturated 8-bit copy (NaN -> 0), for the OpenCV paths that only take 8-bit images.
 cv::Mat to_u8(const cv::Mat& a);
 
-// Rectangular min / max / mean over a w x h window with the shared border.
+// Rectangular min / max / mean over a w x h window with the shared border (rect_filters.cpp):
+// equal to cv::erode / cv::dilate with a w x h rectangle (up to the sign of a zero) and bit for
+// bit to cv::boxFilter (CV_32F, normalised), all with kBorder.
 cv::Mat local_min(const cv::Mat& a, int w, int h);
 cv::Mat local_max(const cv::Mat& a, int w, int h);
 cv::Mat local_mean(const cv::Mat& a, int w, int h);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "cgpip/fitness.hpp"
 
@@ -34,6 +35,43 @@ TEST(Counts, DontCarePixelsAreLeftOut) {
   EXPECT_EQ(b.fp, c.fp);
   EXPECT_EQ(b.tn, c.tn);
   EXPECT_EQ(b.fn, c.fn);
+}
+
+// The evaluator counts against a mask prepared once (bits); the counts must be those of the mask.
+TEST(Counts, CodedMaskGivesTheSameCounts) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> value(0.0f, 255.0f);
+  std::uniform_int_distribution<int> label(0, 9);
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(63, 2), cv::Size(64, 3), cv::Size(65, 5),
+                              cv::Size(129, 7), cv::Size(320, 240)}) {
+    cv::Mat values(size, CV_32FC1), mask(size, CV_8UC1);
+    for (int y = 0; y < size.height; ++y)
+      for (int x = 0; x < size.width; ++x) {
+        values.at<float>(y, x) = value(rng);
+        const int l = label(rng);
+        mask.at<unsigned char>(y, x) = static_cast<unsigned char>(l < 4 ? 0 : (l < 8 ? 255 : 17 * l));
+      }
+    const cgpip::CodedMask coded = cgpip::code_mask(mask);
+    for (const float t : {-1.0f, 0.0f, 100.0f, 127.5f, 254.9f, 255.0f}) {
+      const cgpip::Counts want = cgpip::count_thresholded(values, t, mask);
+      const cgpip::Counts got = cgpip::count_thresholded(values, t, coded);
+      EXPECT_EQ(got.tp, want.tp) << size << " t=" << t;
+      EXPECT_EQ(got.fp, want.fp) << size << " t=" << t;
+      EXPECT_EQ(got.tn, want.tn) << size << " t=" << t;
+      EXPECT_EQ(got.fn, want.fn) << size << " t=" << t;
+    }
+  }
+  // A view that is not continuous, and values exactly at the threshold (strict).
+  cv::Mat big(40, 200, CV_32FC1, cv::Scalar(100.0f)), big_mask(40, 200, CV_8UC1, cv::Scalar(255));
+  big(cv::Rect(0, 0, 100, 40)).setTo(101.0f);
+  big_mask(cv::Rect(0, 20, 200, 20)).setTo(0);
+  const cv::Mat view = big(cv::Rect(30, 3, 130, 30)), view_mask = big_mask(cv::Rect(30, 3, 130, 30));
+  ASSERT_FALSE(view.isContinuous());
+  const cgpip::Counts c = cgpip::count_thresholded(view, 100.0f, cgpip::code_mask(view_mask));
+  EXPECT_EQ(c.tp, 70 * 17);
+  EXPECT_EQ(c.fn, 60 * 17);
+  EXPECT_EQ(c.fp, 70 * 13);
+  EXPECT_EQ(c.tn, 60 * 13);
 }
 
 TEST(Counts, ThresholdIsStrict) {

@@ -33,7 +33,8 @@ LabelledImage augment(const LabelledImage& li, const AugmentConfig& config, clas
 struct TrainingSet {
   std::vector<Channels> inputs;
   std::vector<cv::Mat> masks;
-  int originals = 0;  // the first `originals` entries are the unaugmented images
+  std::vector<CodedMask> coded_masks;  // masks[i] prepared for the fitness count (same order)
+  int originals = 0;                   // the first `originals` entries are the unaugmented images
 };
 TrainingSet make_training_set(const std::vector<LabelledImage>& images, const AugmentConfig& config,
                               std::uint64_t seed);

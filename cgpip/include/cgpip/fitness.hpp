@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace cgpip {
 
@@ -35,6 +36,21 @@ inline double fitness_from_mcc(double m) { return 1.0 - (m < 0 ? -m : m); }
 
 // Counts of (values > threshold) against an 8-bit mask; values CV_32FC1, same size as mask.
 Counts count_thresholded(const cv::Mat& values, float threshold, const cv::Mat& mask8);
+
+// A mask prepared for the evaluator's threshold count: a bit a pixel for "object" and one for
+// "background" (neither: don't care), 64 pixels a word, every row starting a new word. The count
+// then reads only the values and a quarter of a byte a pixel of mask: compare, pack the comparisons
+// into bits, AND, popcount. Built once per training image.
+struct CodedMask {
+  cv::Size size;
+  int words_per_row = 0;
+  std::vector<std::uint64_t> object_bits, background_bits;
+  std::int64_t objects = 0, background = 0;
+};
+CodedMask code_mask(const cv::Mat& mask8);
+
+// The same counts as count_thresholded(values, threshold, mask8) for the mask `mask` was made of.
+Counts count_thresholded(const cv::Mat& values, float threshold, const CodedMask& mask);
 
 // Counts of a binary 8-bit prediction (non-zero = object) against a mask.
 Counts count_binary(const cv::Mat& prediction8, const cv::Mat& mask8);
