@@ -17,7 +17,7 @@ icv_add_tool(icv-learn-loc icv_learn_loc.cpp icv_localisation)
 icv_add_tool(icv-saliency icv_saliency.cpp icv_saliency)
 icv_add_tool(icv-sim icv_sim.cpp icv_sim)
 icv_add_tool(icv-stereo icv_stereo.cpp icv_stereo)
-icv_add_tool(icv-autolearn icv_autolearn.cpp icv_autolearn icv_codegen icv_hardware icv_geometry TBB::tbb)
+icv_add_tool(icv-autolearn icv_autolearn.cpp icv_autolearn icv_pipeline icv_codegen icv_hardware icv_geometry TBB::tbb)
 
 # cgpip-bench: its logic (scoring, suites, gates, reports) is a library the tests link too.
 add_library(icv_bench STATIC bench/score.cpp bench/suite.cpp bench/gates.cpp bench/reports.cpp bench/html_report.cpp

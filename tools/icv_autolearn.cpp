@@ -3,18 +3,19 @@
 // inhibition of return moves on to the next object (runtime/include/icv/autolearn.hpp).
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
-#include <algorithm>
 #include <filesystem>
-#include <map>
 #include <icv/autolearn.hpp>
 #include <icv/codegen.hpp>
+#include <icv/gaze_sink.hpp>
 #include <icv/geometry/calibration.hpp>
 #include <icv/geometry/stereo.hpp>
 #include <icv/hw/encoders.hpp>
 #include <icv/hw/source.hpp>
 #include <icv/saliency/maps.hpp>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -43,19 +44,23 @@ struct Flags {
 
 void add_flags(CLI::App& app, Flags& f) {
   auto& o = f.options;
-  app.add_option("--left", f.left, "The left eye: dir:PATH, video:PATH, datadumper:PATH, camera:N, URL")->required();
+  app.add_option("--left", f.left, "The left eye: dir:PATH, video:PATH, datadumper:PATH, camera:N, URL")
+      ->required();
   app.add_option("--right", f.right, "The right eye (same kinds)")->required();
   app.add_option("--out", f.out, "Folder for the results (must not exist, or be empty)")->required();
-  app.add_option("--frames", f.frames,
-                 "Stereo pairs to learn from, by number (0: the first): attention runs on the first, the others "
-                 "add training images of the same objects")
+  app.add_option(
+         "--frames", f.frames,
+         "Stereo pairs to learn from, by number (0: the first): attention runs on the first, the others "
+         "add training images of the same objects")
       ->delimiter(',')
       ->check(CLI::Range(0, 1 << 30))
       ->capture_default_str();
   app.add_option("--pair", f.pair_mode, "Pairing of the two streams: timestamp or index")
       ->check(CLI::IsMember({"timestamp", "index"}))
       ->capture_default_str();
-  app.add_option("--objects", o.objects, "Detectors to learn")->check(CLI::Range(1, 100))->capture_default_str();
+  app.add_option("--objects", o.objects, "Detectors to learn")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   app.add_option("--max-attempts", o.max_attempts, "Fixations to try in all (0: 3 per object)")
       ->check(CLI::Range(0, 10000));
   app.add_option("--max-evals", f.max_evals, "Evolution budget per object, evaluations (-1: no limit)")
@@ -80,10 +85,12 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--fixation-distance", o.segment.max_fixation_distance,
                  "Pixels from the fixation to the nearest matched cluster, at most")
       ->check(CLI::Range(0.0, 100000.0));
-  app.add_option("--saliency-floor", o.attention.min_saliency, "No fixation where the saliency is under this (0..1)")
+  app.add_option("--saliency-floor", o.attention.min_saliency,
+                 "No fixation where the saliency is under this (0..1)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  app.add_option("--min-mcc", o.min_training_mcc, "Keep a detector only if its training MCC reaches this (0..1)")
+  app.add_option("--min-mcc", o.min_training_mcc,
+                 "Keep a detector only if its training MCC reaches this (0..1)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--centre-prior", o.centre_prior, "Weight of a centre prior on the saliency (0..1)")
@@ -91,8 +98,10 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--encoders", f.encoders,
                  "datadumper:HEAD[,datadumper:TORSO]: the pose, so that attention works in the root frame");
   app.add_option("--calibration", f.calibration, "The cameras (icubEyes.ini), with --encoders");
-  app.add_option("--head-version", f.head_version, "iCub head version (1 or 2)")->check(CLI::IsMember({1, 2}));
-  app.add_option("--encoder-tolerance", f.encoder_tolerance, "Seconds between the frame and its encoder reading")
+  app.add_option("--head-version", f.head_version, "iCub head version (1 or 2)")
+      ->check(CLI::IsMember({1, 2}));
+  app.add_option("--encoder-tolerance", f.encoder_tolerance,
+                 "Seconds between the frame and its encoder reading")
       ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("--json", f.json, "The summary as JSON on stdout");
   app.add_flag("--quiet,-q", f.quiet, "No progress on stderr");
@@ -111,7 +120,8 @@ std::unique_ptr<icv::hw::FrameSource> open(const std::string& spec, const std::s
 // The stereo pairs numbered in --frames, in that order.
 std::vector<icv::hw::StereoPair> read_pairs(const Flags& f) {
   icv::hw::StereoOptions so;
-  so.mode = f.pair_mode == "index" ? icv::hw::StereoOptions::Mode::Index : icv::hw::StereoOptions::Mode::Timestamp;
+  so.mode =
+      f.pair_mode == "index" ? icv::hw::StereoOptions::Mode::Index : icv::hw::StereoOptions::Mode::Timestamp;
   icv::hw::StereoPairer pairer(open(f.left, "--left"), open(f.right, "--right"), so);
   const int last = *std::max_element(f.frames.begin(), f.frames.end());
   std::map<int, icv::hw::StereoPair> wanted;
@@ -127,42 +137,46 @@ std::vector<icv::hw::StereoPair> read_pairs(const Flags& f) {
   for (int n : f.frames) {
     const auto it = wanted.find(n);
     if (it == wanted.end()) {
-      throw cgpip::InputError("--frames " + std::to_string(n) + ": the streams have only " + std::to_string(seen) +
-                              " stereo pairs");
+      throw cgpip::InputError("--frames " + std::to_string(n) + ": the streams have only " +
+                              std::to_string(seen) + " stereo pairs");
     }
     pairs.push_back(it->second);
   }
   return pairs;
 }
 
-std::optional<icv::saliency::ViewPose> view_pose(const Flags& f, const icv::hw::StereoPair& pair) {
-  // (Reads the recordings again for every view: a handful of views, small logs.)
+// The recordings (or ports) of --encoders, opened once; nullopt without --encoders/--calibration.
+std::optional<icv::LocalisationConfig> encoder_config(const Flags& f) {
   if (f.encoders.empty() && f.calibration.empty()) return std::nullopt;
   if (f.encoders.empty() || f.calibration.empty())
     throw cgpip::InputError("--encoders and --calibration go together (the pose needs both)");
-  const auto log = [](std::string spec) {
-    if (spec.rfind("datadumper:", 0) == 0) spec = spec.substr(11);
+  const auto open = [](const std::string& spec) {
     try {
-      return icv::hw::EncoderLog::read(spec);
+      return icv::hw::open_encoders(spec);
     } catch (const icv::hw::SourceError& e) {
       throw cgpip::InputError(std::string("--encoders: ") + e.what());
     }
   };
+  icv::LocalisationConfig config;
+  config.head_version = f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2;
   const auto comma = f.encoders.find(',');
-  const icv::hw::EncoderLog head = log(f.encoders.substr(0, comma));
-  std::optional<icv::hw::EncoderLog> torso;
-  if (comma != std::string::npos) torso = log(f.encoders.substr(comma + 1));
-  if (head.width() != 6) throw cgpip::InputError("--encoders: the head recording must have 6 values a reading");
-  if (torso && torso->width() != 3) throw cgpip::InputError("--encoders: the torso recording must have 3 values a reading");
-  const auto* h = head.nearest(pair.left.timestamp, f.encoder_tolerance);
-  const auto* t = torso ? torso->nearest(pair.left.timestamp, f.encoder_tolerance) : nullptr;
-  if (!h || (torso && !t)) throw cgpip::InputError("--encoders: no reading near the frame's time");
-  const auto cameras =
-      icv::geometry::read_icub_eyes_ini(f.calibration).scaled_to(pair.left.image.cols, pair.left.image.rows);
-  const icv::geometry::EyeKinematics kinematics(f.head_version == 1 ? icv::geometry::HeadVersion::v1
-                                                                    : icv::geometry::HeadVersion::v2);
-  const icv::geometry::StereoView view(kinematics, cameras, t ? t->values : std::vector<double>(3, 0.0), h->values);
-  return icv::saliency::ViewPose{cameras.left, view.pose(icv::geometry::Eye::left)};
+  config.head = open(f.encoders.substr(0, comma));
+  if (comma != std::string::npos) config.torso = open(f.encoders.substr(comma + 1));
+  config.encoder_tolerance = f.encoder_tolerance;
+  icv::check_encoders(config);
+  return config;
+}
+
+// The left eye's camera and pose when the view was taken.
+std::optional<icv::saliency::ViewPose> view_pose(
+    const std::optional<icv::LocalisationConfig>& config,
+    const std::optional<icv::geometry::StereoCalibration>& cameras, const icv::hw::StereoPair& pair) {
+  if (!config || !cameras) return std::nullopt;
+  const auto joints = icv::joints_at(*config, pair.left.timestamp);
+  if (const auto* reason = std::get_if<std::string>(&joints))
+    throw cgpip::InputError("--encoders: " + *reason);
+  const icv::geometry::EyeKinematics kinematics(config->head_version);
+  return icv::left_eye_view(*cameras, kinematics, std::get<icv::Joints>(joints), pair.left.image.size());
 }
 
 cv::Mat bgr(const cv::Mat& image) {
@@ -181,7 +195,8 @@ cv::Mat attention_picture(const cv::Mat& left, const icv::autolearn::Report& rep
     if (a.segment.ok) cv::rectangle(out, a.segment.rough, colour, 1);
     const cv::Point p(static_cast<int>(a.fixation.pixel.x), static_cast<int>(a.fixation.pixel.y));
     cv::drawMarker(out, p, colour, cv::MARKER_CROSS, 12, 2);
-    cv::putText(out, std::to_string(a.index), p + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1);
+    cv::putText(out, std::to_string(a.index), p + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour,
+                1);
   }
   return out;
 }
@@ -204,9 +219,13 @@ int run(const Flags& f) {
   std::optional<tbb::global_control> threads;
   if (f.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, f.threads);
 
+  const auto encoders = encoder_config(f);
+  std::optional<icv::geometry::StereoCalibration> cameras;
+  if (encoders) cameras = icv::geometry::read_icub_eyes_ini(f.calibration);
   std::vector<icv::autolearn::View> views;
   for (const auto& pair : read_pairs(f)) {
-    views.push_back({bgr(pair.left.image), bgr(pair.right.image), pair.left.timestamp, view_pose(f, pair)});
+    views.push_back({bgr(pair.left.image), bgr(pair.right.image), pair.left.timestamp,
+                     view_pose(encoders, cameras, pair)});
   }
   const icv::autolearn::View& view = views.front();
   std::signal(SIGINT, on_sigint);
@@ -216,11 +235,13 @@ int run(const Flags& f) {
   const icv::autolearn::Report report = icv::autolearn::learn(views, options, progress, &g_interrupted);
 
   // Everything goes to a temporary folder beside --out, renamed when complete.
-  const fs::path tmp = out.parent_path() / ("." + out.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  const fs::path tmp =
+      out.parent_path() / ("." + out.filename().string() + ".tmp-" + std::to_string(::getpid()));
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   try {
-    cv::imwrite((tmp / "saliency.png").string(), icv::saliency::to_8bit(icv::saliency::resize_map(report.saliency, view.left.size())));
+    cv::imwrite((tmp / "saliency.png").string(),
+                icv::saliency::to_8bit(icv::saliency::resize_map(report.saliency, view.left.size())));
     cv::imwrite((tmp / "attention.png").string(), attention_picture(view.left, report));
     Json objects = Json::array();
     for (const auto& object : report.objects) {
@@ -236,10 +257,12 @@ int run(const Flags& f) {
         cv::imwrite((dir / "train" / (eye + "-mask.png")).string(), object.training[i].mask);
         train.push_back({{"image", "train/" + eye + ".png"}, {"mask", "train/" + eye + "-mask.png"}});
       }
-      const Json manifest = {{"format", "cgpip-dataset"}, {"version", 1}, {"name", object.name}, {"train", train}};
+      const Json manifest = {
+          {"format", "cgpip-dataset"}, {"version", 1}, {"name", object.name}, {"train", train}};
       cgpip::write_file_atomically(dir / "manifest.json", manifest.dump(2) + "\n");
       const auto& attempt = report.attempts[static_cast<std::size_t>(object.attempt - 1)];
-      Json extra = {{"training", {{"manifest", "manifest.json"}, {"source", "icv-autolearn rough stereo segmentation"}}},
+      Json extra = {{"training",
+                     {{"manifest", "manifest.json"}, {"source", "icv-autolearn rough stereo segmentation"}}},
                     {"autolearn",
                      {{"fixation", pixel_json(attempt.fixation.pixel)},
                       {"object_box", rect_json(attempt.segment.object)},
@@ -259,7 +282,8 @@ int run(const Flags& f) {
       cgpip::write_file_atomically(dir / "genome.json", genome.dump(2) + "\n");
       const cgpip::LoadedGenome loaded = cgpip::genome_from_json(genome, object.name);
       std::string class_name = "Object" + object.name.substr(object.name.size() - 2);
-      const auto code = icv::codegen::emit_cpp(loaded, genome, class_name, object.name + "/genome.json", false);
+      const auto code =
+          icv::codegen::emit_cpp(loaded, genome, class_name, object.name + "/genome.json", false);
       cgpip::write_file_atomically(dir / (class_name + ".hpp"), code.header);
       cgpip::write_file_atomically(dir / (class_name + ".cpp"), code.source);
       const cv::Mat mask = cgpip::apply_filter(loaded, view.left);
@@ -288,7 +312,8 @@ int run(const Flags& f) {
                 {"features", {a.segment.left_features, a.segment.right_features}},
                 {"matches", a.segment.matches},
                 {"clusters", a.segment.clusters}};
-      if (a.fixation.point) j["point"] = {a.fixation.point->x(), a.fixation.point->y(), a.fixation.point->z()};
+      if (a.fixation.point)
+        j["point"] = {a.fixation.point->x(), a.fixation.point->y(), a.fixation.point->z()};
       if (a.segment.ok) j["object_box"] = rect_json(a.segment.object);
       if (!a.learned) j["reason"] = a.reason;
       attempts.push_back(std::move(j));
@@ -319,7 +344,9 @@ int run(const Flags& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Learn one detector per object of a scene, without a human mask: saliency, stereo segmentation, CGP-IP."};
+  CLI::App app{
+      "Learn one detector per object of a scene, without a human mask: saliency, stereo segmentation, "
+      "CGP-IP."};
   Flags flags;
   add_flags(app, flags);
   return icv_tools::run_tool("icv-autolearn", app, argc, argv, [&] { return run(flags); });

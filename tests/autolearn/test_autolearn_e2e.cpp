@@ -20,8 +20,9 @@ std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 const fs::path kScene = fs::path(ICV_SOURCE_DIR) / "datasets/sim/scenes/autolearn-table.json";
 
 void simulate(const TempDir& dir, int frames) {
-  const auto r = run_tool("icv-sim", "--scene " + q(kScene) + " --frames " + std::to_string(frames) +
-                                         " --seed 1 --out " + q(dir / "sim") + " --quiet",
+  const auto r = run_tool("icv-sim",
+                          "--scene " + q(kScene) + " --frames " + std::to_string(frames) +
+                              " --seed 1 --out " + q(dir / "sim") + " --quiet",
                           dir);
   ASSERT_EQ(r.status, 0) << r.err;
 }
@@ -29,13 +30,17 @@ void simulate(const TempDir& dir, int frames) {
 TEST(IcvAutolearn, LearnsDetectorsWithoutAHumanThatFindTheirObjectsInOtherFrames) {
   TempDir dir;
   simulate(dir, 21);
-  const auto r = run_tool("icv-autolearn",
-                          "--left datadumper:" + q(dir / "sim/left") + " --right datadumper:" + q(dir / "sim/right") +
-                              " --frames 0,10 --objects 3 --max-evals 4000 --seed 1 --out " + q(dir / "learned") + " --json --quiet",
-                          dir);
+  const auto r = run_tool(
+      "icv-autolearn",
+      "--left datadumper:" + q(dir / "sim/left") + " --right datadumper:" + q(dir / "sim/right") +
+          " --frames 0,10 --objects 3 --max-evals 4000 --seed 1 --encoders datadumper:" +
+          q(dir / "sim/head") + ",datadumper:" + q(dir / "sim/torso") + " --calibration " +
+          q(dir / "sim/icubEyes.ini") + " --head-version 2 --out " + q(dir / "learned") + " --json --quiet",
+      dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto summary = nlohmann::json::parse(r.out);
-  for (const char* f : {"saliency.png", "attention.png", "summary.json"}) EXPECT_TRUE(fs::exists(dir.path() / "learned" / f)) << f;
+  for (const char* f : {"saliency.png", "attention.png", "summary.json"})
+    EXPECT_TRUE(fs::exists(dir.path() / "learned" / f)) << f;
   std::vector<int> frames;
   for (int f = 0; f <= 20; ++f) frames.push_back(f);
   // Scored on the 19 frames it did not learn from: other head poses, other light.
@@ -44,8 +49,8 @@ TEST(IcvAutolearn, LearnsDetectorsWithoutAHumanThatFindTheirObjectsInOtherFrames
   std::set<std::string> found;
   for (const auto& s : scores) {
     // Every file a learnt object promises is there.
-    for (const char* f : {"genome.json", "manifest.json", "overlay.png", "train/left.png", "train/left-mask.png",
-                          "train/right.png", "train/right-mask.png"}) {
+    for (const char* f : {"genome.json", "manifest.json", "overlay.png", "train/left.png",
+                          "train/left-mask.png", "train/right.png", "train/right-mask.png"}) {
       EXPECT_TRUE(fs::exists(dir.path() / "learned" / s.learned / f)) << s.learned << "/" << f;
     }
     EXPECT_GT(s.coverage, 0.6) << s.learned << ": its rough mask is mostly on " << s.truth;
@@ -61,7 +66,8 @@ TEST(IcvAutolearn, AnEmptySceneLearnsNothingAndSaysWhy) {
   TempDir dir;
   for (const char* eye : {"left", "right"}) {
     fs::create_directories(dir.path() / eye);
-    cv::imwrite((dir.path() / eye / "000.png").string(), cv::Mat(240, 320, CV_8UC3, cv::Scalar(120, 120, 120)));
+    cv::imwrite((dir.path() / eye / "000.png").string(),
+                cv::Mat(240, 320, CV_8UC3, cv::Scalar(120, 120, 120)));
   }
   const auto r = run_tool("icv-autolearn",
                           "--left dir:" + q(dir / "left") + " --right dir:" + q(dir / "right") +
@@ -83,9 +89,11 @@ TEST(IcvAutolearn, BadInputIsOneLineAndExitStatus2WithNothingWritten) {
   cv::imwrite(dir / "same/000.png", cv::Mat(240, 320, CV_8UC3, cv::Scalar(10, 200, 30)));
   fs::create_directories(dir / "full");
   std::ofstream(dir / "full/x.txt") << "x";
-  const std::string sim = "--left datadumper:" + q(dir / "sim/left") + " --right datadumper:" + q(dir / "sim/right");
+  const std::string sim =
+      "--left datadumper:" + q(dir / "sim/left") + " --right datadumper:" + q(dir / "sim/right");
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"--left dir:" + q(dir / "small") + " --right dir:" + q(dir / "same") + " --out " + q(dir / "o"), "one size"},
+      {"--left dir:" + q(dir / "small") + " --right dir:" + q(dir / "same") + " --out " + q(dir / "o"),
+       "one size"},
       {sim + " --out " + q(dir / "full"), "not an empty folder"},
       {sim + " --out " + q(dir / "o") + " --frames 0,5", "--frames 5"},
       {sim + " --out " + q(dir / "o") + " --objects 0", "--objects"},
@@ -93,6 +101,10 @@ TEST(IcvAutolearn, BadInputIsOneLineAndExitStatus2WithNothingWritten) {
            q(dir / "o"),
        "nosuch"},
       {sim + " --out " + q(dir / "o") + " --encoders datadumper:" + q(dir / "sim/head"), "--calibration"},
+      // The torso's recording given as the head's: 3 values a reading, not 6.
+      {sim + " --out " + q(dir / "o") + " --encoders datadumper:" + q(dir / "sim/torso") + " --calibration " +
+           q(dir / "sim/icubEyes.ini"),
+       "head recording has 3 values"},
   };
   for (const auto& [args, expected] : cases) {
     const auto r = run_tool("icv-autolearn", args + " --max-evals 100 --quiet", dir);

@@ -230,8 +230,17 @@ TEST(SaliencyModel, BadAndDegenerateImages) {
     EXPECT_TRUE(cv::checkRange(map)) << size;
   }
 
-  // Uniform: nothing stands out anywhere.
-  EXPECT_EQ(max_of(model.compute(cv::Mat(240, 320, CV_8UC3, cv::Scalar(90, 140, 200)))), 0.0);
+  // Uniform: nothing stands out anywhere, whatever the colour, size or normalisation.
+  sal::ModelOptions iterative;
+  iterative.normalisation = sal::Normalisation::iterative;
+  for (const sal::Model& m : {model, sal::Model{iterative}}) {
+    for (const cv::Size size : {cv::Size(320, 240), cv::Size(640, 480), cv::Size(161, 97)}) {
+      for (const cv::Scalar colour : {cv::Scalar(90, 140, 200), cv::Scalar::all(90), cv::Scalar::all(0),
+                                      cv::Scalar::all(255), cv::Scalar(3, 250, 17)}) {
+        EXPECT_EQ(max_of(m.compute(cv::Mat(size, CV_8UC3, colour))), 0.0) << size << " " << colour;
+      }
+    }
+  }
 
   // One channel (grey): no colour, the rest still works. BGRA: alpha ignored.
   cv::Mat grey;

@@ -46,6 +46,10 @@ struct GazeConfig {
 // out of range, cgpip::InputError for a `track` name that is not a filter.
 std::unique_ptr<Sink> make_gaze_sink(GazeConfig config);
 
+// The left camera, scaled to `image_size`, and its pose in the root frame at `joints`.
+saliency::ViewPose left_eye_view(const geometry::StereoCalibration& cameras, const geometry::EyeKinematics& kinematics,
+                                 const Joints& joints, cv::Size image_size);
+
 // GazeConfig::pose from the cameras and the encoder recordings the localiser uses: the left eye's
 // camera (scaled to the frame) and pose at the readings nearest the frame's time.
 std::function<std::optional<saliency::ViewPose>(const FrameData&)> left_eye_pose(

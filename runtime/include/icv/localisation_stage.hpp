@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace icv {
@@ -24,6 +25,19 @@ struct LocalisationConfig {
   double encoder_tolerance = 0.05;  // seconds between a frame and its encoder reading
   std::vector<std::string> filter_names;
 };
+
+// The robot's joints at a moment: the head's and torso's readings nearest `timestamp` (the torso all
+// zero when there is no torso history).
+struct Joints {
+  std::vector<double> head;   // 6 values, degrees
+  std::vector<double> torso;  // 3 values, degrees
+};
+// The joints at `timestamp`, or why there are none ("no head encoder reading within 0.050 s of the
+// frame").
+std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double timestamp);
+// Throws cgpip::InputError ("--encoders: ...") when there is no head history or a history's width
+// does not fit the iCub's chains.
+void check_encoders(const LocalisationConfig& config);
 
 // Writes FrameData::extra["localisation"][NAME] for every filter:
 //   {"x", "y", "z"} (root frame, metres), "frame": "root", "residual_m" (distance between the two rays),

@@ -134,21 +134,22 @@ std::unique_ptr<Sink> make_gaze_sink(GazeConfig config) {
   return std::make_unique<GazeSink>(std::move(config));
 }
 
+saliency::ViewPose left_eye_view(const geometry::StereoCalibration& cameras, const geometry::EyeKinematics& kinematics,
+                                 const Joints& joints, cv::Size image_size) {
+  const auto scaled = cameras.scaled_to(image_size.width, image_size.height);
+  const geometry::StereoView view(kinematics, scaled, joints.torso, joints.head);
+  return {scaled.left, view.pose(geometry::Eye::left)};
+}
+
 std::function<std::optional<saliency::ViewPose>(const FrameData&)> left_eye_pose(
     geometry::StereoCalibration cameras, LocalisationConfig config) {
   const auto kinematics = std::make_shared<const geometry::EyeKinematics>(config.head_version);
   return [cameras = std::move(cameras), config = std::move(config),
           kinematics](const FrameData& frame) -> std::optional<saliency::ViewPose> {
     if (!config.head || frame.eyes.empty()) return std::nullopt;
-    const hw::EncoderReading* head = config.head->nearest(frame.timestamp, config.encoder_tolerance);
-    const hw::EncoderReading* torso =
-        config.torso ? config.torso->nearest(frame.timestamp, config.encoder_tolerance) : nullptr;
-    if (!head || (config.torso && !torso)) return std::nullopt;
-    const cv::Size size = frame.eyes[0].frame.image.size();
-    const auto scaled = cameras.scaled_to(size.width, size.height);
-    const std::vector<double> zero_torso(3, 0.0);
-    const geometry::StereoView view(*kinematics, scaled, torso ? torso->values : zero_torso, head->values);
-    return saliency::ViewPose{scaled.left, view.pose(geometry::Eye::left)};
+    const auto joints = joints_at(config, frame.timestamp);
+    if (!std::holds_alternative<Joints>(joints)) return std::nullopt;
+    return left_eye_view(cameras, *kinematics, std::get<Joints>(joints), frame.eyes[0].frame.image.size());
   };
 }
 

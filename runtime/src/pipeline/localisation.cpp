@@ -15,20 +15,41 @@ std::string seconds_text(double s) {
   return buffer;
 }
 
+}  // namespace
+
+void check_encoders(const LocalisationConfig& config) {
+  if (!config.head) throw cgpip::InputError("--encoders: the head's encoder recording is needed");
+  if (config.head->width() != 6) {
+    throw cgpip::InputError("--encoders: the head recording has " + std::to_string(config.head->width()) +
+                            " values a reading, the iCub head has 6 joints");
+  }
+  if (config.torso && config.torso->width() != 3) {
+    throw cgpip::InputError("--encoders: the torso recording has " + std::to_string(config.torso->width()) +
+                            " values a reading, the iCub torso has 3 joints");
+  }
+}
+
+std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double timestamp) {
+  const auto within = " s of the frame";
+  if (!config.head) return std::string("no head encoder recording");
+  const hw::EncoderReading* head = config.head->nearest(timestamp, config.encoder_tolerance);
+  if (!head) return "no head encoder reading within " + seconds_text(config.encoder_tolerance) + within;
+  Joints joints{head->values, std::vector<double>(3, 0.0)};
+  if (config.torso) {
+    const hw::EncoderReading* torso = config.torso->nearest(timestamp, config.encoder_tolerance);
+    if (!torso) return "no torso encoder reading within " + seconds_text(config.encoder_tolerance) + within;
+    joints.torso = torso->values;
+  }
+  return joints;
+}
+
+namespace {
+
 // Finds the robot's pose of each frame; the subclass turns a blob pair and that pose into a position.
 class LocalisationStage : public Stage {
  public:
   explicit LocalisationStage(LocalisationConfig config) : config_(std::move(config)) {
-    if (!config_.head) throw cgpip::InputError("--encoders: the head's encoder recording is needed");
-    if (config_.head->width() != 6) {
-      throw cgpip::InputError("--encoders: the head recording has " + std::to_string(config_.head->width()) +
-                              " values a reading, the iCub head has 6 joints");
-    }
-    if (config_.torso && config_.torso->width() != 3) {
-      throw cgpip::InputError("--encoders: the torso recording has " +
-                              std::to_string(config_.torso->width()) +
-                              " values a reading, the iCub torso has 3 joints");
-    }
+    check_encoders(config_);
   }
   std::string name() const override { return "localisation"; }
 
@@ -40,18 +61,12 @@ class LocalisationStage : public Stage {
     if (frame.eyes.size() != 2) {
       no_position("localisation needs both eyes");
     } else {
-      const hw::EncoderReading* head = config_.head->nearest(frame.timestamp, config_.encoder_tolerance);
-      const hw::EncoderReading* torso =
-          config_.torso ? config_.torso->nearest(frame.timestamp, config_.encoder_tolerance) : nullptr;
-      if (!head) {
-        no_position("no head encoder reading within " + seconds_text(config_.encoder_tolerance) +
-                    " s of the frame");
-      } else if (config_.torso && !torso) {
-        no_position("no torso encoder reading within " + seconds_text(config_.encoder_tolerance) +
-                    " s of the frame");
+      const auto joints = joints_at(config_, frame.timestamp);
+      if (const auto* reason = std::get_if<std::string>(&joints)) {
+        no_position(*reason);
       } else {
-        const std::vector<double> zero_torso(3, 0.0);
-        const Pose pose{head->values, torso ? torso->values : zero_torso, frame.eyes[0].frame.image.size()};
+        const auto& j = std::get<Joints>(joints);
+        const Pose pose{j.head, j.torso, frame.eyes[0].frame.image.size()};
         const auto locator = at_pose(pose);
         for (std::size_t f = 0; f < config_.filter_names.size(); ++f) {
           out[config_.filter_names[f]] = locate(*locator, frame, f);
