@@ -26,7 +26,8 @@ add_library(icv_hardware
   src/yarp/port_admin.cpp
   src/yarp/input_port.cpp
   src/yarp/image_source.cpp
-  src/yarp/encoder_reader.cpp)
+  src/yarp/encoder_reader.cpp
+  src/yarp/rpc_client.cpp)
 add_library(icvision::hardware ALIAS icv_hardware)
 set_target_properties(icv_hardware PROPERTIES EXPORT_NAME hardware)
 target_include_directories(icv_hardware PUBLIC

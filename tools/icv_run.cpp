@@ -7,6 +7,7 @@
 #include <atomic>
 #include <csignal>
 #include <icv/filters.hpp>
+#include <icv/gaze_port.hpp>
 #include <icv/gaze_sink.hpp>
 #include <icv/geometry/calibration.hpp>
 #include <icv/hw/encoders.hpp>
@@ -15,6 +16,7 @@
 #include <icv/pipeline.hpp>
 #include <icv/sinks.hpp>
 #include <icv/stages.hpp>
+#include <icv/world/remote_port.hpp>
 #include <icv/world_sink.hpp>
 #include <map>
 #include <optional>
@@ -54,10 +56,13 @@ struct Flags {
   int head_version = 2;
   double encoder_tolerance = 0.05;
   std::string world;
+  std::vector<std::string> world_ports;
   icv::world::Options world_options;
   std::string gaze, gaze_track;
   double gaze_dwell = 1.0, gaze_prior = 0.0, gaze_floor = 0.05;
   double gaze_ior_decay = 5.0;
+  std::string gaze_port;
+  double gaze_depth = 1.0;
   std::string yarp_server, yarp_connect = "add", yarp_prefix = "/icv", publish;
   int yarp_version = 3;
 };
@@ -117,6 +122,9 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--world", f.world,
                  "World model (needs --localiser): every object's smoothed position, as JSON lines to FILE "
                  "(- for stdout)");
+  app.add_option("--world-port", f.world_ports,
+                 "World model mirrored into the robot's (repeatable): mobee:/MoBeE/world (MoBeE) or "
+                 "opc:/NAME/rpc (objectsPropertiesCollector), over YARP RPC");
   app.add_option("--world-smoothing", f.world_options.time_constant_s,
                  "World model: time constant of the smoothing, seconds")
       ->check(CLI::Range(1e-6, 3600.0));
@@ -140,6 +148,11 @@ void add_flags(CLI::App& app, Flags& f) {
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--gaze-ior-decay", f.gaze_ior_decay, "Gaze: seconds until a visited place may win again")
       ->check(CLI::Range(1e-3, 1e6));
+  app.add_option("--gaze-port", f.gaze_port,
+                 "Gaze targets for iKinGazeCtrl on yarp:/BASE: 3D points (x y z) on BASE/xd:o, pixels "
+                 "(left u v z) on BASE/mono:o");
+  app.add_option("--gaze-depth", f.gaze_depth, "Gaze: depth z (metres) sent with pixel-only targets")
+      ->check(CLI::Range(1e-3, 100.0));
   app.add_option("--yarp-server", f.yarp_server,
                  "YARP name server HOST:PORT (default: $YARP_CONFIG_HOME/yarp.conf, else 127.0.0.1:10000)");
   app.add_option("--yarp-connect", f.yarp_connect,
@@ -225,7 +238,8 @@ std::unique_ptr<icv::Stage> localisation_stage(const Flags& f, bool stereo,
   return icv::make_localisation_stage(icv::geometry::read_icub_eyes_ini(f.calibration), std::move(config));
 }
 
-std::unique_ptr<icv::Sink> gaze_sink(const Flags& f, const std::vector<std::string>& names, bool stereo) {
+std::unique_ptr<icv::Sink> gaze_sink(const Flags& f, const std::vector<std::string>& names, bool stereo,
+                                     const std::function<void(const std::string&)>& log) {
   icv::GazeConfig gaze;
   gaze.file = f.gaze;
   gaze.filter_names = names;
@@ -245,7 +259,31 @@ std::unique_ptr<icv::Sink> gaze_sink(const Flags& f, const std::vector<std::stri
     config.encoder_tolerance = f.encoder_tolerance;
     gaze.pose = icv::left_eye_pose(icv::geometry::read_icub_eyes_ini(f.calibration), std::move(config));
   }
+  if (!f.gaze_port.empty()) {
+    if (f.gaze_port.rfind("yarp:/", 0) != 0 || f.gaze_port.size() < 7) {
+      throw cgpip::InputError("--gaze-port '" + f.gaze_port + "': expected yarp:/PORT, e.g. yarp:/icv/gaze");
+    }
+    gaze.publish =
+        icv::make_gaze_publisher({f.gaze_port.substr(5), f.yarp_server, f.yarp_version, f.gaze_depth, log});
+  }
   return icv::make_gaze_sink(std::move(gaze));
+}
+
+// --world-port KIND:/PORT: connected and probed now, so that a missing or refusing remote is an
+// input error before any output exists.
+std::vector<std::unique_ptr<icv::world::RemoteWorld>> remote_worlds(const Flags& f) {
+  std::vector<std::unique_ptr<icv::world::RemoteWorld>> remotes;
+  for (const auto& spec : f.world_ports) {
+    icv::world::RemotePortOptions o;
+    o.server = f.yarp_server;
+    o.local_name = f.yarp_prefix + "/world/rpc";
+    try {
+      remotes.push_back(icv::world::open_remote_world(spec, o));
+    } catch (const std::exception& e) {
+      throw cgpip::InputError(std::string("--world-port ") + e.what());
+    }
+  }
+  return remotes;
 }
 
 int run(const Flags& f) {
@@ -317,6 +355,10 @@ int run(const Flags& f) {
   if (!f.localiser.empty()) localisation = localisation_stage(f, stereo, names);
   if (!f.world.empty() && !localisation)
     throw cgpip::InputError("--world needs --localiser (positions to model)");
+  if (!f.world_ports.empty() && !localisation)
+    throw cgpip::InputError("--world-port needs --localiser (positions to model)");
+  // Remote world models and the published ports are reached before any output folder is made.
+  auto remotes = remote_worlds(f);
   // The published port is registered before any output folder is made, too.
   std::unique_ptr<icv::Sink> publish;
   if (!f.publish.empty()) {
@@ -341,9 +383,13 @@ int run(const Flags& f) {
   if (f.gaze == "-" && (f.detections == "-" || f.world == "-"))
     throw cgpip::InputError("--gaze -: stdout is taken by another output already");
   if (!f.gaze.empty() && f.gaze != "-") icv_tools::require_writable_file(f.gaze, "--gaze");
-  if (f.gaze.empty() && !f.gaze_track.empty()) throw cgpip::InputError("--gaze-track needs --gaze");
+  if (f.gaze.empty() && f.gaze_port.empty() && !f.gaze_track.empty())
+    throw cgpip::InputError("--gaze-track needs --gaze");
   if (!f.gaze_track.empty() && std::find(names.begin(), names.end(), f.gaze_track) == names.end())
     throw cgpip::InputError("--gaze-track " + f.gaze_track + ": no filter of that name");
+  // The gaze sink (and its ports) before any folder is made; a port alone needs no --gaze file.
+  std::unique_ptr<icv::Sink> gaze;
+  if (!f.gaze.empty() || !f.gaze_port.empty()) gaze = gaze_sink(f, names, stereo, source_options.log);
   if (!f.overlay.empty()) {
     if (icv::is_video_path(f.overlay)) {
       icv_tools::require_writable_file(f.overlay, "--overlay");
@@ -370,14 +416,16 @@ int run(const Flags& f) {
                                            input->nominal_fps() > 0 ? input->nominal_fps() : f.dir_fps));
   }
   if (!f.record.empty()) sinks.push_back(icv::make_record_sink(f.record, names, eyes));
-  if (!f.world.empty()) {
+  if (!f.world.empty() || !remotes.empty()) {
     icv::WorldSinkConfig world;
     world.file = f.world;
     world.options = f.world_options;
     world.filter_names = names;
+    world.remotes = std::move(remotes);
+    world.log = source_options.log;
     sinks.push_back(icv::make_world_sink(std::move(world)));
   }
-  if (!f.gaze.empty()) sinks.push_back(gaze_sink(f, names, stereo));
+  if (gaze) sinks.push_back(std::move(gaze));
   if (publish) sinks.push_back(std::move(publish));
 
   const int workers = f.threads > 0 ? f.threads : tbb::info::default_concurrency();

@@ -2,14 +2,54 @@
 #pragma once
 
 #include <cgpip/fitness.hpp>
+#include <chrono>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "tool_runner.hpp"
 
 namespace icv_run_test {
 
 namespace fs = std::filesystem;
+
+// Cameras calibrated at 320x240 (icubEyes.ini form); the icv-run tests stream at 640x480, so
+// the stages scale them.
+inline constexpr const char* kTestCamerasIni = R"([CAMERA_CALIBRATION_LEFT]
+w 320
+h 240
+fx 257.34
+fy 257.34
+cx 160.5
+cy 120.5
+k1 -0.38
+k2 0.15
+p1 0.0012
+p2 -0.0008
+
+[CAMERA_CALIBRATION_RIGHT]
+w 320
+h 240
+fx 255.1
+fy 255.1
+cx 158.2
+cy 121.7
+k1 -0.37
+k2 0.14
+p1 -0.0006
+p2 0.0009
+)";
+
+// Polls `condition` every 10 ms until it holds (true) or `within` has passed (false).
+template <typename F>
+bool eventually(F condition, std::chrono::milliseconds within) {
+  const auto until = std::chrono::steady_clock::now() + within;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
 
 // A genome evolved once per build folder (evolution is deterministic for a seed, so every test
 // process that asks gets the same one; cgpip-evolve writes it atomically).

@@ -16,31 +16,6 @@ using icv_test::run_tool;
 using icv_test::TempDir;
 namespace geo = icv::geometry;
 
-// Cameras calibrated at 320x240, the stream at 640x480: the stage scales them.
-const char* kIni = R"([CAMERA_CALIBRATION_LEFT]
-w 320
-h 240
-fx 257.34
-fy 257.34
-cx 160.5
-cy 120.5
-k1 -0.38
-k2 0.15
-p1 0.0012
-p2 -0.0008
-
-[CAMERA_CALIBRATION_RIGHT]
-w 320
-h 240
-fx 255.1
-fy 255.1
-cx 158.2
-cy 121.7
-k1 -0.37
-k2 0.14
-p1 -0.0006
-p2 0.0009
-)";
 
 struct Scene {
   std::vector<Eigen::Vector3d> truth;
@@ -52,7 +27,7 @@ struct Scene {
 Scene render(const TempDir& dir, int n, int hidden) {
   fs::create_directories(dir / "left");
   fs::create_directories(dir / "right");
-  std::ofstream(dir / "icubEyes.ini") << kIni;
+  std::ofstream(dir / "icubEyes.ini") << kTestCamerasIni;
   const auto cameras = geo::read_icub_eyes_ini(dir / "icubEyes.ini").scaled_to(640, 480);
   const std::vector<double> torso{5.0, 0.0, 10.0}, head{-20.0, 0.0, 5.0, -10.0, 3.0, 8.0};
   const geo::EyeKinematics kinematics(geo::HeadVersion::v2);

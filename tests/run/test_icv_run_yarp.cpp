@@ -41,16 +41,6 @@ std::vector<Recorded> read_sample(const fs::path& dir) {
   return frames;
 }
 
-template <typename F>
-bool eventually(F condition, std::chrono::milliseconds within) {
-  const auto until = std::chrono::steady_clock::now() + within;
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > until) return false;
-    std::this_thread::sleep_for(10ms);
-  }
-  return true;
-}
-
 TEST(IcvRunYarp, ReadsALiveCameraPortAndPublishesABottleAFrame) {
   const yarp_test::Watchdog watchdog(std::chrono::seconds{120});
   ICV_REQUIRE_DATASET(sample, "yarp-datadumper-sample/icub_cam_left");
@@ -138,32 +128,6 @@ TEST(IcvRunYarp, ReadsALiveCameraPortAndPublishesABottleAFrame) {
   EXPECT_EQ(ns.port_of("/icv/icub/cam/left:i"), 0);
 }
 
-// Cameras calibrated at 320x240 (as test_icv_run_localisation's), the stream at 640x480.
-const char* kIni = R"([CAMERA_CALIBRATION_LEFT]
-w 320
-h 240
-fx 257.34
-fy 257.34
-cx 160.5
-cy 120.5
-k1 -0.38
-k2 0.15
-p1 0.0012
-p2 -0.0008
-
-[CAMERA_CALIBRATION_RIGHT]
-w 320
-h 240
-fx 255.1
-fy 255.1
-cx 158.2
-cy 121.7
-k1 -0.37
-k2 0.14
-p1 -0.0006
-p2 0.0009
-)";
-
 y::Port make_port(const yarp_test::FakeNameServer& ns, const std::string& name) {
   y::PortOptions o;
   o.name = name;
@@ -194,7 +158,7 @@ TEST(IcvRunYarp, LiveEncoderPortsPairEachStereoFrameWithTheNearestReading) {
   namespace geo = icv::geometry;
   icv_test::TempDir dir;
   std::ofstream(dir / "GreenBall.cpp") << kGreenBallCpp;
-  std::ofstream(dir / "icubEyes.ini") << kIni;
+  std::ofstream(dir / "icubEyes.ini") << kTestCamerasIni;
   const auto cameras = geo::read_icub_eyes_ini(dir / "icubEyes.ini").scaled_to(640, 480);
   const geo::EyeKinematics kinematics(geo::HeadVersion::v2);
   const std::vector<double> torso{5.0, 0.0, 10.0};

@@ -26,8 +26,11 @@ class Port::LinkGuard {
   std::shared_ptr<Link> link_;
 };
 
-Port::Port(PortOptions options, Handler on_message, RouteHandler on_route)
-    : options_(std::move(options)), on_message_(std::move(on_message)), on_route_(std::move(on_route)) {
+Port::Port(PortOptions options, Handler on_message, RouteHandler on_route, Responder on_request)
+    : options_(std::move(options)),
+      on_message_(std::move(on_message)),
+      on_route_(std::move(on_route)),
+      on_request_(std::move(on_request)) {
   if (options_.name.empty() || options_.name.front() != '/' ||
       options_.name.find_first_of(" \t\r\n\"") != std::string::npos) {
     throw NetworkError("YARP port name '" + options_.name +
@@ -213,6 +216,16 @@ void Port::serve_input(Connection& c, const std::string& from) {
         if (acks) c.send_ack(deadline_in(options_.timeout));
       };
       const PortCommand::Kind kind = p.command.kind();
+      if (kind == PortCommand::Kind::data_reply && on_request_) {
+        // RPC: the reply Bottle's bytes, then the ack, on this connection [Protocol::endRead].
+        const Bottle reply = on_request_(decode_bottle(p.body, {}, options_.limits), from);
+        messages_in_.fetch_add(1, std::memory_order_relaxed);
+        Bytes out;
+        append_bottle(out, reply);
+        if (acks) append_ack(out);
+        c.send(out, deadline_in(options_.timeout));
+        continue;
+      }
       if (kind == PortCommand::Kind::data || kind == PortCommand::Kind::data_reply) {
         // Acknowledged before it is handled: the sender may prepare the next message meanwhile,
         // and the payload stays valid until the next read.

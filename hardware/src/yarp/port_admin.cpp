@@ -62,6 +62,8 @@ void Port::serve_text(Connection& c) {
       std::string reply;
       if (command == "a") {
         reply = to_text(admin(parse_text(c.line(), options_.limits))) + "\r\n";
+      } else if (command == "d" && on_request_) {
+        reply = to_text(on_request_(parse_text(c.line(), options_.limits), c.peer_name())) + "\r\n";
       } else {
         log(name() + ": text data from " + c.peer_name() + " is not read (only the binary tcp carrier is)");
       }

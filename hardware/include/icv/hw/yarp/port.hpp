@@ -7,7 +7,10 @@
 //  - write() sends one message to every output connection. A reader still busy with the previous
 //    message misses the new one (counted), and a reader that does not acknowledge within
 //    PortOptions::timeout, or whose connection fails, is dropped: write() never waits for readers.
-//  - a malformed message closes the connection it came on, with the reason logged.
+//  - a malformed message closes the connection it came on, with the reason logged;
+//  - with a Responder it is an RPC server as well: a 'd' message (data, reply wanted) is answered
+//    with the responder's Bottle, sent raw before the ack as YARP does [Protocol::endRead], and
+//    text "d" commands (old `yarp rpc`, text_ack) with its text form before "<ACK>".
 // Every connection has its own thread; the destructor unregisters the name, closes every
 // connection and joins every thread.
 #pragma once
@@ -65,9 +68,13 @@ class Port {
   using Handler = std::function<void(const Payload& message, const std::string& from)>;
   // Told when a connection opens or closes.
   using RouteHandler = std::function<void(const Route& route, bool opened)>;
+  // Answers an RPC command (a 'd' message's Bottle) from `from`; called on the connection's
+  // thread. An exception closes that connection (the client sees it broken).
+  using Responder = std::function<Bottle(const Bottle& command, const std::string& from)>;
 
   // Listens, registers and announces the name. Throws NetworkError (e.g. no name server).
-  explicit Port(PortOptions options, Handler on_message = {}, RouteHandler on_route = {});
+  explicit Port(PortOptions options, Handler on_message = {}, RouteHandler on_route = {},
+                Responder on_request = {});
   ~Port();
   Port(const Port&) = delete;
   Port& operator=(const Port&) = delete;
@@ -117,6 +124,7 @@ class Port {
   PortOptions options_;
   Handler on_message_;
   RouteHandler on_route_;
+  Responder on_request_;
   Canceller cancel_;
   Listener listener_;
   std::string host_;
