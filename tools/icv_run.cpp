@@ -205,6 +205,17 @@ std::shared_ptr<const icv::hw::EncoderHistory> encoder_log(const std::string& sp
   }
 }
 
+// --encoders HEAD[,TORSO] and the head version, as the localiser and the gaze stage use them.
+icv::LocalisationConfig encoder_config(const Flags& f) {
+  icv::LocalisationConfig config;
+  config.head_version = f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2;
+  const auto comma = f.encoders.find(',');
+  config.head = encoder_log(f.encoders.substr(0, comma));
+  if (comma != std::string::npos) config.torso = encoder_log(f.encoders.substr(comma + 1));
+  config.encoder_tolerance = f.encoder_tolerance;
+  return config;
+}
+
 std::unique_ptr<icv::Stage> localisation_stage(const Flags& f, bool stereo,
                                                const std::vector<std::string>& names) {
   const bool geometric = f.localiser == "geometric";
@@ -224,12 +235,7 @@ std::unique_ptr<icv::Stage> localisation_stage(const Flags& f, bool stereo,
     throw cgpip::InputError("--localiser geometric needs --calibration icubEyes.ini");
   if (f.encoders.empty())
     throw cgpip::InputError("--localiser needs --encoders datadumper:HEAD[,datadumper:TORSO]");
-  icv::LocalisationConfig config;
-  config.head_version = f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2;
-  const auto comma = f.encoders.find(',');
-  config.head = encoder_log(f.encoders.substr(0, comma));
-  if (comma != std::string::npos) config.torso = encoder_log(f.encoders.substr(comma + 1));
-  config.encoder_tolerance = f.encoder_tolerance;
+  icv::LocalisationConfig config = encoder_config(f);
   config.filter_names = names;
   if (model) {
     return icv::make_model_localisation_stage(std::move(*model), std::move(config),
@@ -250,14 +256,7 @@ std::unique_ptr<icv::Sink> gaze_sink(const Flags& f, const std::vector<std::stri
   gaze.attention.ior_decay_s = f.gaze_ior_decay;
   // With the robot's pose, visited places are remembered in its root frame.
   if (stereo && !f.calibration.empty() && !f.encoders.empty()) {
-    icv::LocalisationConfig config;
-    config.head_version =
-        f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2;
-    const auto comma = f.encoders.find(',');
-    config.head = encoder_log(f.encoders.substr(0, comma));
-    if (comma != std::string::npos) config.torso = encoder_log(f.encoders.substr(comma + 1));
-    config.encoder_tolerance = f.encoder_tolerance;
-    gaze.pose = icv::left_eye_pose(icv::geometry::read_icub_eyes_ini(f.calibration), std::move(config));
+    gaze.pose = icv::left_eye_pose(icv::geometry::read_icub_eyes_ini(f.calibration), encoder_config(f));
   }
   if (!f.gaze_port.empty()) {
     if (f.gaze_port.rfind("yarp:/", 0) != 0 || f.gaze_port.size() < 7) {
