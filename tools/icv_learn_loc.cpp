@@ -1,6 +1,7 @@
 // icv-learn-loc: learned 3D localisation from blob centres in both eyes and the robot's encoders
 // (geometric triangulation + fitted transform, a feed-forward network, or both), with grouped
 // cross-validation.
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -34,7 +35,47 @@ struct Flags {
       "head5_eyes_vergence_deg";
   std::string torso = "torso0_yaw_deg,torso1_roll_deg,torso2_pitch_deg";
   bool no_scale = false, refine = false;
+  std::string residual = "ann";
+  std::string krr_length_scales = "0.25,0.35,0.5,0.7,1,1.4", krr_ridges = "0.001,0.01,0.03,0.1,0.3";
+  int krr_folds = 5;
+  std::string krr_loss = "huber";
 };
+
+// A method as named on the command line: "hybrid+krr" is the hybrid with that residual learner.
+struct MethodName {
+  loc::Method method;
+  loc::Residual residual;
+  std::string label;
+};
+
+MethodName parse_method(const std::string& name, const std::string& default_residual) {
+  const auto plus = name.find('+');
+  const loc::Method m = loc::method_from_string(name.substr(0, plus));
+  if (plus != std::string::npos && m != loc::Method::hybrid)
+    throw cgpip::InputError("--method '" + name + "': only hybrid takes a residual learner (hybrid+krr)");
+  const loc::Residual r =
+      loc::residual_from_string(plus == std::string::npos ? default_residual : name.substr(plus + 1));
+  std::string label = loc::to_string(m);
+  if (m == loc::Method::hybrid && r != loc::Residual::ann) label += std::string("+") + loc::to_string(r);
+  return {m, r, label};
+}
+
+std::vector<double> parse_numbers(const std::string& list, const std::string& flag) {
+  std::vector<double> out;
+  for (const auto& v : loc::split_names(list, flag)) {
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != v.size() || !(x > 0.0) || !std::isfinite(x))
+      throw cgpip::InputError(flag + " '" + list + "': expected positive numbers such as 0.5,1");
+    out.push_back(x);
+  }
+  return out;
+}
 
 void add_common(CLI::App* app, Flags& f) {
   app->add_option("--data", f.data, "Training rows (CSV with a header)")->required();
@@ -72,11 +113,32 @@ void add_common(CLI::App* app, Flags& f) {
   app->add_flag("--no-scale", f.no_scale,
                 "Fit a rigid transform (no scale) from the root frame to the targets");
   app->add_flag("--refine", f.refine, "Geometric, hybrid: also fit encoder offsets and eye misalignment");
+  app->add_option("--residual", f.residual, "Hybrid: residual learner, ann, krr or both (their mean)")
+      ->capture_default_str();
+  app->add_option("--krr-length-scales", f.krr_length_scales,
+                  "Kernel ridge: RBF length scales tried (normalised inputs), chosen by inner grouped CV")
+      ->capture_default_str();
+  app->add_option("--krr-ridges", f.krr_ridges, "Kernel ridge: ridges tried, chosen by inner grouped CV")
+      ->capture_default_str();
+  app->add_option("--krr-folds", f.krr_folds, "Kernel ridge: inner cross-validation folds")
+      ->capture_default_str();
+  app->add_option("--krr-loss", f.krr_loss, "Kernel ridge: loss of the final fit, huber or squared")
+      ->capture_default_str();
 }
 
-loc::LocaliserSpec make_spec(const Flags& f, loc::Method method) {
+loc::LocaliserSpec make_spec(const Flags& f, const MethodName& name) {
+  const loc::Method method = name.method;
   loc::LocaliserSpec s;
   s.method = method;
+  s.residual = name.residual;
+  s.krr.length_scales = parse_numbers(f.krr_length_scales, "--krr-length-scales");
+  s.krr.ridges = parse_numbers(f.krr_ridges, "--krr-ridges");
+  if (f.krr_folds < 2) throw cgpip::InputError("--krr-folds: at least 2");
+  s.krr.inner_folds = f.krr_folds;
+  if (f.krr_loss != "huber" && f.krr_loss != "squared")
+    throw cgpip::InputError("--krr-loss '" + f.krr_loss + "': expected huber or squared");
+  s.krr.huber = f.krr_loss == "huber";
+  s.krr.seed = f.seed;
   if (!f.inputs.empty()) s.inputs = loc::split_names(f.inputs, "--inputs");
   s.targets = loc::split_names(f.targets, "--targets");
   s.training.hidden.clear();
@@ -113,7 +175,7 @@ loc::LocaliserSpec make_spec(const Flags& f, loc::Method method) {
   if (f.target_unit != "mm" && f.target_unit != "m")
     throw cgpip::InputError("--target-unit: expected mm or m");
   g.target_units_per_metre = f.target_unit == "mm" ? 1000.0 : 1.0;
-  if (method == loc::Method::ann) return s;
+  if (method == loc::Method::ann || method == loc::Method::krr) return s;
   if (f.calibration.empty())
     throw cgpip::InputError("--calibration: needed by the " + std::string(loc::to_string(method)) +
                             " method");
@@ -131,7 +193,7 @@ std::vector<long> groups_of(const loc::Table& t, const Flags& f) {
 }
 
 // Runs cross-validation for each method on the same folds and prints the figures.
-int run_cv(const Flags& f, const std::vector<loc::Method>& methods) {
+int run_cv(const Flags& f, const std::vector<MethodName>& methods) {
   const loc::Table table = loc::read_csv(f.data);
   const auto groups = groups_of(table, f);
   const auto folds =
@@ -142,17 +204,16 @@ int run_cv(const Flags& f, const std::vector<loc::Method>& methods) {
   text << f.cv << "-fold cross-validation of " << f.data << " (" << table.rows() << " rows"
        << (f.group.empty() ? ", one group a row" : ", grouped by " + f.group) << ", seed " << f.seed << ")\n";
   text << "mean / median / p90 absolute error, in the targets' unit\n";
-  for (const auto method : methods) {
+  for (const auto& method : methods) {
     const loc::LocaliserSpec spec = make_spec(f, method);
     const loc::CvResult r = loc::cross_validate(table, spec, groups, folds);
-    results[loc::to_string(method)] = r.report.to_json();
+    results[method.label] = r.report.to_json();
     for (const auto& a : r.report.axes) {
-      text << std::left << std::setw(10) << loc::to_string(method) << " " << std::setw(24) << a.name
-           << std::right << std::setw(9) << a.mean << std::setw(9) << a.median << std::setw(9) << a.p90
-           << "\n";
+      text << std::left << std::setw(11) << method.label << " " << std::setw(24) << a.name << std::right
+           << std::setw(9) << a.mean << std::setw(9) << a.median << std::setw(9) << a.p90 << "\n";
     }
     if (r.report.missing > 0) {
-      text << std::left << std::setw(10) << loc::to_string(method) << " " << r.report.missing
+      text << std::left << std::setw(11) << method.label << " " << r.report.missing
            << " rows without a position (no triangulation), not scored\n";
     }
   }
@@ -168,7 +229,7 @@ int run_cv(const Flags& f, const std::vector<loc::Method>& methods) {
 }
 
 int run_train(const Flags& f) {
-  const loc::Method method = loc::method_from_string(f.method);
+  const MethodName method = parse_method(f.method, f.residual);
   if (f.cv == 0 && f.out.empty()) throw cgpip::InputError("--out: give the model file (or --cv K)");
   if (!f.out.empty()) icv_tools::require_writable_file(f.out, "--out");
   if (f.cv != 0) run_cv(f, {method});
@@ -207,13 +268,18 @@ int main(int argc, char** argv) {
   Flags train_flags, compare_flags;
   CLI::App* train = app.add_subcommand("train", "Train a localiser (and/or cross-validate it with --cv K)");
   add_common(train, train_flags);
-  train->add_option("--method", train_flags.method, "ann, hybrid or geometric")->capture_default_str();
+  train
+      ->add_option("--method", train_flags.method,
+                   "ann, krr, hybrid (or hybrid+krr, hybrid+both) or geometric")
+      ->capture_default_str();
   train->add_option("--out", train_flags.out, "The model (JSON); optional with --cv");
   CLI::App* compare = app.add_subcommand("compare", "Cross-validate several methods on the same folds");
   add_common(compare, compare_flags);
   compare_flags.cv = 5;
   compare->get_option("--cv")->capture_default_str();
-  compare->add_option("--methods", compare_flags.methods, "Methods to compare")->capture_default_str();
+  compare
+      ->add_option("--methods", compare_flags.methods, "Methods to compare (hybrid+krr: with that residual)")
+      ->capture_default_str();
   std::string model_file, pred_data, pred_out;
   CLI::App* predict = app.add_subcommand("predict", "Predict the targets of every row");
   predict->add_option("--model", model_file, "A model from train --out")->required();
@@ -224,9 +290,9 @@ int main(int argc, char** argv) {
     if (*train) return run_train(train_flags);
     if (*predict) return run_predict(model_file, pred_data, pred_out);
     if (compare_flags.cv < 2) throw cgpip::InputError("--cv: compare needs at least 2 folds");
-    std::vector<loc::Method> methods;
+    std::vector<MethodName> methods;
     for (const auto& m : loc::split_names(compare_flags.methods, "--methods")) {
-      methods.push_back(loc::method_from_string(m));
+      methods.push_back(parse_method(m, compare_flags.residual));
     }
     return run_cv(compare_flags, methods);
   });

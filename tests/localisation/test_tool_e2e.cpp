@@ -2,6 +2,7 @@
 // grouped cross-validation with bounded errors, and the bad-input exits.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "cgpip/dataset.hpp"
@@ -108,4 +109,68 @@ TEST(LearnLocTool, BadInputIsOneLineAndExitTwo) {
   const auto help = icv_test::run_tool("icv-learn-loc", "--help", dir);
   EXPECT_EQ(help.status, 0);
   EXPECT_EQ(icv_test::run_tool("icv-learn-loc", "--version", dir).status, 0);
+}
+
+// The hybrid with a kernel ridge residual (hyper-parameters by inner grouped cross-validation):
+// out of sample on the real rows it beats the refined geometry alone and the kernel ridge alone,
+// and its model predicts the rows through `predict` as the cross-validation's models do.
+TEST(LearnLocTool, HybridWithKernelRidgeResidual) {
+  ICV_REQUIRE_DATASET(data, kSet);
+  ICV_REQUIRE_DATASET(calibration, kCalibration);
+  icv_test::TempDir dir;
+  const std::string common = " --data " + q(data.string()) + " --inputs " + kInputs + " --targets " +
+                             kTargets + " --group derived_katana_point_id --refine --calibration " +
+                             q(calibration.string());
+  auto r = icv_test::run_tool("icv-learn-loc",
+                              "compare --cv 5 --methods geometric,krr,hybrid+krr --json" + common, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& m = j["methods"];
+  for (const char* axis : {"katana_x_mm", "katana_y_mm", "katana_z_mm", "3d"}) {
+    const double h = m["hybrid+krr"]["abs_error"][axis]["mean"].get<double>();
+    EXPECT_GT(h, 5.0) << axis;
+    EXPECT_LT(h, m["geometric"]["abs_error"][axis]["mean"].get<double>()) << axis;
+    EXPECT_LT(h, m["krr"]["abs_error"][axis]["mean"].get<double>()) << axis;
+  }
+  const std::string model = dir / "model.json", pred = dir / "pred.csv";
+  r = icv_test::run_tool("icv-learn-loc", "train --method hybrid --residual krr --out " + q(model) + common,
+                         dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto mj = nlohmann::json::parse(icv_test::slurp(model));
+  EXPECT_EQ(mj["residual"], "krr");
+  EXPECT_FALSE(mj.contains("networks"));
+  ASSERT_EQ(mj["kernel_ridge"]["choices"].size(), 3u);
+  r = icv_test::run_tool("icv-learn-loc",
+                         "predict --model " + q(model) + " --data " + q(data.string()) + " --out " + q(pred),
+                         dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const loc::Table p = loc::read_csv(pred), truth = loc::read_csv(data);
+  ASSERT_EQ(p.rows(), truth.rows());
+  const Eigen::MatrixXd err = (p.values - truth.select(p.names)).cwiseAbs();
+  // In sample: below the out-of-sample figures.
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_LT(err.col(c).mean(),
+              m["hybrid+krr"]["abs_error"][p.names[static_cast<std::size_t>(c)]]["mean"].get<double>());
+  }
+}
+
+TEST(LearnLocTool, BadKernelRidgeFlagsExitTwo) {
+  icv_test::TempDir dir;
+  const std::string rows = dir / "rows.csv";
+  cgpip::write_file_atomically(rows, "a,b,t\n1,2,3\n4,5,6\n7,8,9\n10,11,12\n");
+  auto check = [&](const std::string& args, const std::string& needle) {
+    const auto r = icv_test::run_tool("icv-learn-loc", args, dir);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "m.json")) << args;
+  };
+  const std::string base = "train --data " + q(rows) + " --inputs a,b --targets t --out " + q(dir / "m.json");
+  check(base + " --method krr --krr-ridges 0.1,x", "--krr-ridges");
+  check(base + " --method krr --krr-length-scales -1", "--krr-length-scales");
+  check(base + " --method krr --krr-loss l1", "--krr-loss");
+  check(base + " --method krr --krr-folds 1", "--krr-folds");
+  check(base + " --method ann+krr", "only hybrid");
+  check(base + " --method hybrid+magic", "--residual 'magic'");
+  check(base + " --method hybrid --residual magic", "--residual 'magic'");
 }

@@ -62,8 +62,9 @@ Eigen::MatrixXd triangulate_columns(const GeometryColumns& c, const GeometrySpec
   Eigen::MatrixXd out = Eigen::MatrixXd::Constant(c.lp.rows(), 3, std::numeric_limits<double>::quiet_NaN());
   for (Eigen::Index r = 0; r < c.lp.rows(); ++r) {
     geo::Encoders enc;
-    enc.head_deg = c.head.row(r).transpose() + k.encoder_offsets_deg.head<6>();
-    enc.torso_deg = c.torso.row(r).transpose() + k.encoder_offsets_deg.tail<3>();
+    const Eigen::Matrix<double, 9, 1> gain = (1.0 + k.encoder_gain_percent.array() / 100.0).matrix();
+    enc.head_deg = c.head.row(r).transpose().cwiseProduct(gain.head<6>()) + k.encoder_offsets_deg.head<6>();
+    enc.torso_deg = c.torso.row(r).transpose().cwiseProduct(gain.tail<3>()) + k.encoder_offsets_deg.tail<3>();
     try {
       const geo::EyePoses poses = kinematics.eye_poses(enc);
       const geo::StereoView view(poses.left * left_fix, poses.right * right_fix, left_cam, right_cam);

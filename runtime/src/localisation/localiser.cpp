@@ -49,6 +49,14 @@ Eigen::MatrixXd network_inputs(const Table& table, const LocaliserSpec& spec,
   return out;
 }
 
+bool uses_geometry(Method m) { return m == Method::geometric || m == Method::hybrid; }
+bool uses_networks(const LocaliserSpec& s) {
+  return s.method == Method::ann || (s.method == Method::hybrid && s.residual != Residual::krr);
+}
+bool uses_kernel_ridge(const LocaliserSpec& s) {
+  return s.method == Method::krr || (s.method == Method::hybrid && s.residual != Residual::ann);
+}
+
 std::vector<Eigen::Index> finite_rows(const Eigen::MatrixXd& m) {
   std::vector<Eigen::Index> rows;
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
@@ -71,6 +79,8 @@ const char* to_string(Method m) {
       return "geometric";
     case Method::ann:
       return "ann";
+    case Method::krr:
+      return "krr";
     case Method::hybrid:
       return "hybrid";
   }
@@ -80,8 +90,28 @@ const char* to_string(Method m) {
 Method method_from_string(const std::string& name) {
   if (name == "geometric") return Method::geometric;
   if (name == "ann") return Method::ann;
+  if (name == "krr") return Method::krr;
   if (name == "hybrid") return Method::hybrid;
-  throw cgpip::InputError("--method '" + name + "': expected geometric, ann or hybrid");
+  throw cgpip::InputError("--method '" + name + "': expected geometric, ann, krr or hybrid");
+}
+
+const char* to_string(Residual r) {
+  switch (r) {
+    case Residual::ann:
+      return "ann";
+    case Residual::krr:
+      return "krr";
+    case Residual::both:
+      return "both";
+  }
+  return "?";
+}
+
+Residual residual_from_string(const std::string& name) {
+  if (name == "ann") return Residual::ann;
+  if (name == "krr") return Residual::krr;
+  if (name == "both") return Residual::both;
+  throw cgpip::InputError("--residual '" + name + "': expected ann, krr or both");
 }
 
 Json GeometrySpec::to_json() const {
@@ -137,7 +167,7 @@ Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const 
   Eigen::MatrixXd geometric;
   std::vector<Eigen::Index> usable(static_cast<std::size_t>(table.rows()));
   for (Eigen::Index r = 0; r < table.rows(); ++r) usable[static_cast<std::size_t>(r)] = r;
-  if (spec.method != Method::ann) {
+  if (uses_geometry(spec.method)) {
     require_columns(spec.targets, 3, "--targets (geometric and hybrid localise in 3D)");
     if (spec.geometry.refine) {
       loc.transform_ = refine_geometry(table, loc.spec_.geometry, y);
@@ -164,7 +194,12 @@ Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const 
   if (groups.empty()) g = one_group_per_row(static_cast<Eigen::Index>(usable.size()));
   if (spec.ensemble < 1) throw cgpip::InputError("--ensemble: at least 1 network");
   const Eigen::MatrixXd xu = pick(x, usable), tu = pick(target, usable);
-  for (int i = 0; i < spec.ensemble; ++i) {
+  if (uses_kernel_ridge(spec)) {
+    KernelRidge k;
+    k.train(xu, tu, g, spec.krr);
+    loc.kernel_ridge_.push_back(std::move(k));
+  }
+  for (int i = 0; i < (uses_networks(spec) ? spec.ensemble : 0); ++i) {
     TrainOptions o = spec.training;
     o.seed = spec.training.seed + 7919ULL * static_cast<std::uint64_t>(i);
     Mlp net;
@@ -176,7 +211,7 @@ Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const 
 
 Eigen::MatrixXd Localiser::predict(const Table& table) const {
   Eigen::MatrixXd geometric;
-  if (spec_.method != Method::ann) {
+  if (uses_geometry(spec_.method)) {
     geometric = transform_.apply_rows(triangulate_rows(table, spec_.geometry));
     if (spec_.method == Method::geometric) return geometric;
   }
@@ -187,8 +222,15 @@ Eigen::MatrixXd Localiser::predict(const Table& table) const {
   const std::vector<Eigen::Index> rows = finite_rows(x);
   const Eigen::MatrixXd xr = pick(x, rows);
   Eigen::MatrixXd p = Eigen::MatrixXd::Zero(xr.rows(), out.cols());
-  for (const auto& net : networks_) p += net.predict(xr);
-  p /= static_cast<double>(networks_.size());
+  if (!networks_.empty()) {
+    for (const auto& net : networks_) p += net.predict(xr);
+    p /= static_cast<double>(networks_.size());
+  }
+  if (!kernel_ridge_.empty()) {
+    // Residual::both: the ensemble's mean and the kernel ridge, weighted equally.
+    const Eigen::MatrixXd k = kernel_ridge_.front().predict(xr);
+    p = networks_.empty() ? k : Eigen::MatrixXd(0.5 * (p + k));
+  }
   for (std::size_t i = 0; i < rows.size(); ++i) {
     out.row(rows[i]) = p.row(static_cast<Eigen::Index>(i));
     if (spec_.method == Method::hybrid) out.row(rows[i]) += geometric.row(rows[i]);
@@ -200,7 +242,9 @@ Json Localiser::to_json() const {
   Json j{{"format", kFormat},      {"version", kFormatVersion}, {"method", to_string(spec_.method)},
          {"inputs", spec_.inputs}, {"targets", spec_.targets},  {"geometry", spec_.geometry.to_json()}};
   if (spec_.image_width > 0) j["image_size"] = {spec_.image_width, spec_.image_height};
-  if (spec_.method != Method::ann) j["transform"] = transform_.to_json();
+  if (uses_geometry(spec_.method)) j["transform"] = transform_.to_json();
+  if (spec_.method == Method::hybrid) j["residual"] = to_string(spec_.residual);
+  if (!kernel_ridge_.empty()) j["kernel_ridge"] = kernel_ridge_.front().to_json();
   if (!networks_.empty()) {
     Json nets = Json::array();
     for (const auto& net : networks_) nets.push_back(net.to_json());
@@ -223,7 +267,7 @@ Localiser Localiser::from_json(const Json& j, const std::string& what) {
     loc.spec_.inputs = j.at("inputs").get<std::vector<std::string>>();
     loc.spec_.targets = j.at("targets").get<std::vector<std::string>>();
     if (j.contains("geometry")) loc.spec_.geometry = GeometrySpec::from_json(j["geometry"], what);
-    if (loc.spec_.method != Method::ann) {
+    if (uses_geometry(loc.spec_.method)) {
       if (!loc.spec_.geometry.cameras) throw cgpip::InputError(what + ": geometry: no cameras");
       loc.transform_ = RigidTransform::from_json(j.at("transform"), what);
     }
@@ -237,15 +281,24 @@ Localiser Localiser::from_json(const Json& j, const std::string& what) {
       loc.spec_.image_width = loc.spec_.geometry.cameras->left.width();
       loc.spec_.image_height = loc.spec_.geometry.cameras->left.height();
     }
-    if (loc.spec_.method != Method::geometric) {
+    if (loc.spec_.method == Method::hybrid)
+      loc.spec_.residual = residual_from_string(j.value("residual", std::string("ann")));
+    const auto extra = loc.spec_.method == Method::hybrid ? 3 : 0;
+    const auto n_in = static_cast<Eigen::Index>(loc.spec_.inputs.size()) + extra;
+    const auto n_out = static_cast<Eigen::Index>(loc.spec_.targets.size());
+    if (uses_kernel_ridge(loc.spec_)) {
+      KernelRidge k = KernelRidge::from_json(j.at("kernel_ridge"), what);
+      if (k.inputs() != n_in || k.outputs() != n_out)
+        throw cgpip::InputError(what + ": the kernel ridge's size does not match its inputs and targets");
+      loc.kernel_ridge_.push_back(std::move(k));
+    }
+    if (uses_networks(loc.spec_)) {
       const Json& nets = j.at("networks");
       if (!nets.is_array() || nets.empty())
         throw cgpip::InputError(what + ": \"networks\" must be a non-empty array");
-      const auto extra = loc.spec_.method == Method::hybrid ? 3 : 0;
       for (const auto& n : nets) {
         Mlp net = Mlp::from_json(n, what);
-        if (net.inputs() != static_cast<Eigen::Index>(loc.spec_.inputs.size()) + extra ||
-            net.outputs() != static_cast<Eigen::Index>(loc.spec_.targets.size())) {
+        if (net.inputs() != n_in || net.outputs() != n_out) {
           throw cgpip::InputError(what + ": the network's size does not match its inputs and targets");
         }
         loc.networks_.push_back(std::move(net));

@@ -6,7 +6,8 @@ namespace icv::localisation {
 
 Eigen::Matrix<double, GeometryCorrection::kParameters, 1> GeometryCorrection::vector() const {
   Eigen::Matrix<double, kParameters, 1> v;
-  v << encoder_offsets_deg, left_rotation_deg, right_rotation_deg, focal_change_percent, k1_change_hundredths;
+  v << encoder_offsets_deg, left_rotation_deg, right_rotation_deg, focal_change_percent, k1_change_hundredths,
+      encoder_gain_percent;
   return v;
 }
 
@@ -17,6 +18,7 @@ GeometryCorrection GeometryCorrection::from_vector(const Eigen::Matrix<double, k
   c.right_rotation_deg = v.segment<3>(12);
   c.focal_change_percent = v.segment<2>(15);
   c.k1_change_hundredths = v.segment<2>(17);
+  c.encoder_gain_percent = v.segment<9>(19);
   return c;
 }
 
@@ -26,7 +28,8 @@ nlohmann::json GeometryCorrection::to_json() const {
           {"left_rotation_deg", vec(left_rotation_deg)},
           {"right_rotation_deg", vec(right_rotation_deg)},
           {"focal_change_percent", vec(focal_change_percent)},
-          {"k1_change_hundredths", vec(k1_change_hundredths)}};
+          {"k1_change_hundredths", vec(k1_change_hundredths)},
+          {"encoder_gain_percent", vec(encoder_gain_percent)}};
 }
 
 GeometryCorrection GeometryCorrection::from_json(const nlohmann::json& j, const std::string& what) {
@@ -47,6 +50,9 @@ GeometryCorrection GeometryCorrection::from_json(const nlohmann::json& j, const 
     const auto k1 = j.value("k1_change_hundredths", std::vector<double>{0.0, 0.0});
     if (k1.size() != 2) throw cgpip::InputError("k1_change_hundredths needs 2 values");
     c.k1_change_hundredths << k1[0], k1[1];
+    const auto gain = j.value("encoder_gain_percent", std::vector<double>(9, 0.0));
+    if (gain.size() != 9) throw cgpip::InputError("encoder_gain_percent needs 9 values");
+    for (int i = 0; i < 9; ++i) c.encoder_gain_percent(i) = gain[static_cast<std::size_t>(i)];
     return c;
   } catch (const nlohmann::json::exception& ex) {
     throw cgpip::InputError(what + ": correction: " + ex.what());

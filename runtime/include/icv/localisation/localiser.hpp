@@ -3,8 +3,10 @@
 //   geometric: triangulation through the iCub's kinematics and cameras, then the similarity
 //              transform (root frame -> teacher frame) fitted on the training rows;
 //   ann:       a feed-forward network on the chosen input columns;
-//   hybrid:    the geometric estimate plus a network that learns only its residual (from the
-//              input columns and the geometric estimate).
+//   krr:       RBF kernel ridge regression on the chosen input columns (krr.hpp);
+//   hybrid:    the geometric estimate plus a learner (networks, kernel ridge or the average of
+//              both: `Residual`) that learns only its residual, from the input columns and the
+//              geometric estimate.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,15 +19,21 @@
 #include "icv/geometry/kinematics.hpp"
 #include "icv/localisation/csv.hpp"
 #include "icv/localisation/folds.hpp"
+#include "icv/localisation/krr.hpp"
 #include "icv/localisation/mlp.hpp"
 #include "icv/localisation/refine.hpp"
 #include "icv/localisation/rigid.hpp"
 
 namespace icv::localisation {
 
-enum class Method { geometric, ann, hybrid };
+enum class Method { geometric, ann, krr, hybrid };
 const char* to_string(Method m);
 Method method_from_string(const std::string& name);  // throws cgpip::InputError
+
+// The hybrid's residual learner: the network ensemble, kernel ridge, or the mean of the two.
+enum class Residual { ann, krr, both };
+const char* to_string(Residual r);
+Residual residual_from_string(const std::string& name);  // throws cgpip::InputError
 
 // What the geometric part needs: the head, the cameras, and which columns hold what.
 struct GeometrySpec {
@@ -50,8 +58,10 @@ struct LocaliserSpec {
   std::vector<std::string> inputs;   // network inputs (ann, hybrid)
   std::vector<std::string> targets;  // 3 for geometric and hybrid
   TrainOptions training;
-  int ensemble = 1;       // networks trained with different seeds; their predictions are averaged
-  GeometrySpec geometry;  // ann: only its column names (which columns are blob centres, encoders)
+  int ensemble = 1;                   // networks trained with different seeds; their predictions are averaged
+  Residual residual = Residual::ann;  // hybrid only
+  KrrOptions krr;                     // krr, and hybrid with a krr or both residual
+  GeometrySpec geometry;              // ann: only its column names (which columns are blob centres, encoders)
   // The blob centres' resolution (0: unknown): a user of the model scales its pixels to it.
   int image_width = 0, image_height = 0;
 };
@@ -76,6 +86,7 @@ class Localiser {
   Method method() const { return spec_.method; }
   const LocaliserSpec& spec() const { return spec_; }
   const RigidTransform& transform() const { return transform_; }
+  const std::vector<KernelRidge>& kernel_ridge() const { return kernel_ridge_; }
   long triangulation_failures() const { return failures_; }  // training rows left out
 
   nlohmann::json to_json() const;
@@ -85,6 +96,7 @@ class Localiser {
   LocaliserSpec spec_;
   RigidTransform transform_;
   std::vector<Mlp> networks_;
+  std::vector<KernelRidge> kernel_ridge_;  // none or one
   long failures_ = 0;
 };
 

@@ -23,7 +23,11 @@ struct GeometryCorrection {
   // Change of each camera's radial distortion k1, in hundredths: left, right.
   Eigen::Vector2d k1_change_hundredths = Eigen::Vector2d::Zero();
 
-  static constexpr int kParameters = 19;
+  // Change of each encoder's gain (the reading is scaled by 1 + g/100 before the offset), percent,
+  // in the order of the offsets.
+  Eigen::Matrix<double, 9, 1> encoder_gain_percent = Eigen::Matrix<double, 9, 1>::Zero();
+
+  static constexpr int kParameters = 28;
   Eigen::Matrix<double, kParameters, 1> vector() const;
   static GeometryCorrection from_vector(const Eigen::Matrix<double, kParameters, 1>& v);
   nlohmann::json to_json() const;
