@@ -73,6 +73,7 @@ class SizeGuard final : public FrameSource {
   }
 
   const SourceInfo& info() const override { return inner_->info(); }
+  std::vector<std::pair<std::string, std::int64_t>> counters() const override { return inner_->counters(); }
 
  private:
   std::unique_ptr<FrameSource> inner_;

@@ -59,7 +59,8 @@ TEST(IcvRunYarp, ReadsALiveCameraPortAndPublishesABottleAFrame) {
         "/usr/bin/timeout",
         "60 " + q((icv_test::bin_dir() / "icv-run").string()) + " --filter ball=" + q(dir / "GreenBall.cpp") +
             " --cache " + q(dir / "cache") + " --source yarp:/icub/cam/left --yarp-server " + ns.address() +
-            " --publish yarp:/icv/detections:o --detections - --max-frames 6",
+            " --publish yarp:/icv/detections:o --detections - --max-frames 6 --stats " +
+            q(dir / "stats.json"),
         dir);
   });
   // icv-run compiles the filter, connects to the camera and registers its output port.
@@ -126,6 +127,19 @@ TEST(IcvRunYarp, ReadsALiveCameraPortAndPublishesABottleAFrame) {
   EXPECT_TRUE(reader.closed_by_peer());  // icv-run closed its port at exit
   EXPECT_EQ(ns.port_of("/icv/detections:o"), 0);
   EXPECT_EQ(ns.port_of("/icv/icub/cam/left:i"), 0);
+
+  // The live source's own counters reach --stats: every frame, one connection, and as dropped
+  // exactly the gaps in the recorded sequence numbers.
+  std::int64_t gaps = 0;
+  for (std::size_t i = 1; i < frames.size(); ++i)
+    gaps += std::max<std::int64_t>(0, frames[i].seq - frames[i - 1].seq - 1);
+  const auto stats = nlohmann::json::parse(std::ifstream(dir / "stats.json"));
+  const auto& source = stats["input"]["source"];
+  EXPECT_EQ(source["frames"], 6) << stats.dump();
+  EXPECT_EQ(source["messages"], 6);
+  EXPECT_EQ(source["connections"], 1);
+  EXPECT_EQ(source["dropped"], gaps);
+  EXPECT_EQ(source["malformed"], 0);
 }
 
 y::Port make_port(const yarp_test::FakeNameServer& ns, const std::string& name) {

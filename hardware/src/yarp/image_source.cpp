@@ -175,6 +175,19 @@ ImageSourceStats ImageSource::stats() const {
   return s;
 }
 
+std::vector<std::pair<std::string, std::int64_t>> ImageSource::counters() const {
+  const ImageSourceStats s = stats();
+  return {{"frames", s.frames},
+          {"dropped", s.input.dropped},
+          {"overwritten", s.overwritten},
+          {"skipped", s.skipped},
+          {"messages", s.input.messages},
+          {"connections", s.input.connections},
+          {"failed_attempts", s.input.failed_attempts},
+          {"malformed", s.input.malformed},
+          {"buffers_allocated", s.buffers_allocated}};
+}
+
 // ---- SourceOptions -> InputOptions ----
 
 namespace detail {

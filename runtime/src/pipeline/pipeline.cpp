@@ -20,6 +20,13 @@ double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
+// A live source's counters as a JSON object (empty for a recording).
+nlohmann::json source_counters(const hw::FrameSource& source) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, value] : source.counters()) out[name] = value;
+  return out;
+}
+
 class MonoInput final : public Input {
  public:
   explicit MonoInput(std::unique_ptr<hw::FrameSource> source) : source_(std::move(source)) {}
@@ -42,6 +49,11 @@ class MonoInput final : public Input {
   }
   std::vector<std::string> eye_names() const override { return {"left"}; }
   double nominal_fps() const override { return source_->info().nominal_fps; }
+  nlohmann::json counters() const override {
+    nlohmann::json out = nlohmann::json::object();
+    if (auto c = source_counters(*source_); !c.empty()) out["source"] = std::move(c);
+    return out;
+  }
 
  private:
   std::unique_ptr<hw::FrameSource> source_;
@@ -71,7 +83,11 @@ class StereoInput final : public Input {
   std::vector<std::string> eye_names() const override { return {"left", "right"}; }
   double nominal_fps() const override { return pairer_->left_info().nominal_fps; }
   nlohmann::json counters() const override {
-    return {{"unmatched_left", pairer_->unmatched_left()}, {"unmatched_right", pairer_->unmatched_right()}};
+    nlohmann::json out = {{"unmatched_left", pairer_->unmatched_left()},
+                          {"unmatched_right", pairer_->unmatched_right()}};
+    if (auto c = source_counters(pairer_->left()); !c.empty()) out["left_source"] = std::move(c);
+    if (auto c = source_counters(pairer_->right()); !c.empty()) out["right_source"] = std::move(c);
+    return out;
   }
 
  private:

@@ -5,13 +5,12 @@
 // skipped, with the reason, and the stream goes on. The hardware layer knows nothing of filters.
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -35,15 +34,15 @@ struct Frame {
 struct ReadResult {
   enum class Kind { Frame, Skipped, End };
   Kind kind = Kind::End;
-  Frame frame;          // Kind::Frame: the frame; Kind::Skipped: index/timestamp/origin only
-  std::string reason;   // Kind::Skipped: why, e.g. "cannot decode image"
+  Frame frame;         // Kind::Frame: the frame; Kind::Skipped: index/timestamp/origin only
+  std::string reason;  // Kind::Skipped: why, e.g. "cannot decode image"
 };
 
 struct SourceInfo {
-  std::string spec;          // as given, e.g. "dir:frames/"
-  std::string kind;          // "dir", "video", "datadumper", "camera", "url"
-  bool live = false;         // cameras and URLs: no end, may disconnect
-  double nominal_fps = 0.0;  // recorded or reported rate, 0 when unknown
+  std::string spec;               // as given, e.g. "dir:frames/"
+  std::string kind;               // "dir", "video", "datadumper", "camera", "url"
+  bool live = false;              // cameras and URLs: no end, may disconnect
+  double nominal_fps = 0.0;       // recorded or reported rate, 0 when unknown
   std::int64_t frame_count = -1;  // known length, -1 when unknown (live, some videos)
 };
 
@@ -52,6 +51,9 @@ class FrameSource {
   virtual ~FrameSource() = default;
   virtual ReadResult next() = 0;
   virtual const SourceInfo& info() const = 0;
+  // What a live source counts as it runs (frames dropped by the network, reconnections ...), by
+  // name; empty for recordings. Safe to call while another thread is in next().
+  virtual std::vector<std::pair<std::string, std::int64_t>> counters() const { return {}; }
 };
 
 struct SourceOptions {
@@ -73,14 +75,14 @@ struct SourceOptions {
   // "add": our port is registered and the source is asked to connect to it (what `yarp read`
   // does); "reverse": we connect to the source and turn the connection around ('r').
   std::string yarp_connect = "add";
-  int yarp_version = 3;  // the Bottle tags and image header of YARP 3 (default) or 4
+  int yarp_version = 3;                          // the Bottle tags and image header of YARP 3 (default) or 4
   std::chrono::milliseconds yarp_timeout{2000};  // name server, handshakes, admin exchanges
 };
 
 // Opens "dir:PATH", "video:PATH", "datadumper:PATH", "camera:N", "yarp:/PORT" (a live YARP image
-// port) or a stream URL ("rtsp://...", "http://...", "https://...", "udp://...", "tcp://..."). Throws SourceError naming
-// the spec and the problem (unknown kind, missing folder, no frames, unreadable data.log, ...).
-// Every source enforces one frame size: frames of another size than the first are skipped.
+// port) or a stream URL ("rtsp://...", "http://...", "https://...", "udp://...", "tcp://..."). Throws
+// SourceError naming the spec and the problem (unknown kind, missing folder, no frames, unreadable data.log,
+// ...). Every source enforces one frame size: frames of another size than the first are skipped.
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options = {});
 
 // Natural sort order of file names: "frame2" before "frame10".
@@ -106,13 +108,14 @@ struct StereoResult {
 
 class StereoPairer {
  public:
-  StereoPairer(std::unique_ptr<FrameSource> left, std::unique_ptr<FrameSource> right,
-               StereoOptions options);
+  StereoPairer(std::unique_ptr<FrameSource> left, std::unique_ptr<FrameSource> right, StereoOptions options);
   StereoResult next();
   std::int64_t unmatched_left() const { return unmatched_left_; }
   std::int64_t unmatched_right() const { return unmatched_right_; }
   const SourceInfo& left_info() const { return left_->info(); }
   const SourceInfo& right_info() const { return right_->info(); }
+  const FrameSource& left() const { return *left_; }
+  const FrameSource& right() const { return *right_; }
 
  private:
   // implementation detail members are up to the implementation

@@ -70,6 +70,9 @@ class ImageSource final : public FrameSource {
   ReadResult next() override;
   const SourceInfo& info() const override { return info_; }
   ImageSourceStats stats() const;
+  // stats() by name: frames, dropped, overwritten, skipped, messages, connections,
+  // failed_attempts, malformed, buffers_allocated.
+  std::vector<std::pair<std::string, std::int64_t>> counters() const override;
 
  private:
   void on_message(const Payload& message, const std::string& from);
