@@ -39,6 +39,7 @@ struct Flags {
   std::string krr_length_scales = "0.25,0.35,0.5,0.7,1,1.4", krr_ridges = "0.001,0.01,0.03,0.1,0.3";
   int krr_folds = 5;
   std::string krr_loss = "huber";
+  std::string krr_kernel = "iso";
 };
 
 // A method as named on the command line: "hybrid+krr" is the hybrid with that residual learner.
@@ -124,6 +125,9 @@ void add_common(CLI::App* app, Flags& f) {
       ->capture_default_str();
   app->add_option("--krr-loss", f.krr_loss, "Kernel ridge: loss of the final fit, huber or squared")
       ->capture_default_str();
+  app->add_option("--krr-kernel", f.krr_kernel,
+                  "Kernel ridge: iso (one length scale) or ard (one per input group, by inner grouped CV)")
+      ->capture_default_str();
 }
 
 loc::LocaliserSpec make_spec(const Flags& f, const MethodName& name) {
@@ -139,6 +143,7 @@ loc::LocaliserSpec make_spec(const Flags& f, const MethodName& name) {
     throw cgpip::InputError("--krr-loss '" + f.krr_loss + "': expected huber or squared");
   s.krr.huber = f.krr_loss == "huber";
   s.krr.seed = f.seed;
+  s.krr.kernel = loc::krr_kernel_from_string(f.krr_kernel);
   if (!f.inputs.empty()) s.inputs = loc::split_names(f.inputs, "--inputs");
   s.targets = loc::split_names(f.targets, "--targets");
   s.training.hidden.clear();

@@ -144,3 +144,105 @@ TEST(KernelRidge, RejectsBadInput) {
   k.train(x, y, {}, {});
   EXPECT_THROW(k.predict(Eigen::MatrixXd::Zero(2, 3)), cgpip::InputError);  // 3 inputs, not 2
 }
+
+namespace {
+
+// y0 = sin(2 x0) + noise, y1 = x0 x2 + noise; x1 is pure noise for both, x2 irrelevant to y0.
+// Rows come in groups of 5 sharing their inputs but for small jitter (like a target position
+// seen from several head poses).
+void relevance_rows(int groups, unsigned seed, Eigen::MatrixXd& x, Eigen::MatrixXd& y, std::vector<long>& g) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  std::normal_distribution<double> e(0.0, 0.05);
+  const int n = groups * 5;
+  x.resize(n, 3);
+  y.resize(n, 2);
+  g.clear();
+  for (int i = 0; i < groups; ++i) {
+    const double a = u(rng), c = u(rng);
+    for (int r = 0; r < 5; ++r) {
+      const int row = i * 5 + r;
+      x(row, 0) = a + e(rng);
+      x(row, 1) = u(rng);
+      x(row, 2) = c + e(rng);
+      y(row, 0) = std::sin(2.0 * x(row, 0)) + e(rng);
+      y(row, 1) = x(row, 0) * x(row, 2) + e(rng);
+      g.push_back(i);
+    }
+  }
+}
+
+}  // namespace
+
+TEST(KernelRidge, ArdGivesAnIrrelevantInputALongLengthScale) {
+  Eigen::MatrixXd x, y, xt, yt;
+  std::vector<long> g, gt;
+  relevance_rows(60, 11, x, y, g);
+  relevance_rows(40, 12, xt, yt, gt);
+  loc::KrrOptions o;
+  o.kernel = loc::KrrKernel::ard;
+  loc::KernelRidge ard;
+  const auto c = ard.train(x, y, g, o);
+  ASSERT_EQ(c.size(), 2u);
+  for (const auto& ch : c) ASSERT_EQ(ch.length_scales.size(), 3u);
+  // x1 (noise) is switched off for both targets, x2 for y0 only.
+  EXPECT_GT(c[0].length_scales[1], 4.0 * c[0].length_scales[0]);
+  EXPECT_GT(c[0].length_scales[2], 4.0 * c[0].length_scales[0]);
+  EXPECT_GT(c[1].length_scales[1], 4.0 * c[1].length_scales[0]);
+  EXPECT_GT(c[1].length_scales[1], 4.0 * c[1].length_scales[2]);
+  // ... and predicts held-out positions of y0 (one relevant input of three) better than one length
+  // scale for all inputs; y1 (two of three) about as well (both near the noise, 0.04).
+  o.kernel = loc::KrrKernel::iso;
+  loc::KernelRidge iso;
+  iso.train(x, y, g, o);
+  const Eigen::MatrixXd pa = ard.predict(xt), pi = iso.predict(xt);
+  EXPECT_LT(mae(pa, yt, 0), 0.8 * mae(pi, yt, 0));
+  EXPECT_LT(mae(pa, yt, 1), 1.3 * mae(pi, yt, 1));
+}
+
+TEST(KernelRidge, ArdRelevanceGroupsShareALengthScaleAndAreChecked) {
+  Eigen::MatrixXd x, y;
+  std::vector<long> g;
+  relevance_rows(30, 13, x, y, g);
+  loc::KrrOptions o;
+  o.kernel = loc::KrrKernel::ard;
+  o.input_groups = {0, 1, 1};
+  loc::KernelRidge k;
+  const auto c = k.train(x, y, g, o);
+  for (const auto& ch : c) EXPECT_EQ(ch.length_scales[1], ch.length_scales[2]);
+  o.input_groups = {0, 1};  // one id an input
+  EXPECT_THROW(k.train(x, y, g, o), cgpip::InputError);
+  EXPECT_EQ(loc::krr_kernel_from_string("ard"), loc::KrrKernel::ard);
+  EXPECT_THROW(loc::krr_kernel_from_string("sum"), cgpip::InputError);
+}
+
+TEST(KernelRidge, ArdIsDeterministicAndRoundTripsThroughJson) {
+  Eigen::MatrixXd x, y;
+  std::vector<long> g;
+  relevance_rows(30, 14, x, y, g);
+  loc::KrrOptions o;
+  o.kernel = loc::KrrKernel::ard;
+  loc::KernelRidge a, b;
+  a.train(x, y, g, o);
+  b.train(x, y, g, o);
+  EXPECT_EQ(a.predict(x), b.predict(x));  // bit for bit
+  EXPECT_EQ(a.choices()[0].length_scales, b.choices()[0].length_scales);
+  const nlohmann::json j = a.to_json();
+  EXPECT_EQ(j["kernel"], "rbf-ard");
+  const auto c = loc::KernelRidge::from_json(nlohmann::json::parse(j.dump()), "model");
+  EXPECT_LT((a.predict(x) - c.predict(x)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(c.choices()[1].length_scales, a.choices()[1].length_scales);
+  nlohmann::json bad = j;
+  bad["choices"][0]["length_scales"] = nlohmann::json::array({1.0});
+  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), cgpip::InputError);
+  bad = j;
+  bad["choices"][0]["length_scales"][0] = -1.0;
+  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), cgpip::InputError);
+  // An isotropic model (as written before ard existed) still loads and has no per-input scales.
+  o.kernel = loc::KrrKernel::iso;
+  loc::KernelRidge iso;
+  iso.train(x, y, g, o);
+  EXPECT_EQ(iso.to_json()["kernel"], "rbf");
+  EXPECT_FALSE(iso.to_json()["choices"][0].contains("length_scales"));
+  EXPECT_TRUE(loc::KernelRidge::from_json(iso.to_json(), "model").choices()[0].length_scales.empty());
+}

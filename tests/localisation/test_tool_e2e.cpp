@@ -154,6 +154,48 @@ TEST(LearnLocTool, HybridWithKernelRidgeResidual) {
   }
 }
 
+// The per-input-group length scales (--krr-kernel ard) are stored in the model, and `predict`
+// uses them: in sample the hybrid is below the refined geometry alone on every axis.
+TEST(LearnLocTool, ArdKernelRidgeModelPredicts) {
+  ICV_REQUIRE_DATASET(data, kSet);
+  ICV_REQUIRE_DATASET(calibration, kCalibration);
+  icv_test::TempDir dir;
+  const std::string common = " --data " + q(data.string()) + " --inputs " + kInputs + " --targets " +
+                             kTargets + " --group derived_katana_point_id --refine --calibration " +
+                             q(calibration.string());
+  const std::string model = dir / "model.json", geo = dir / "geo.json";
+  auto r = icv_test::run_tool(
+      "icv-learn-loc",
+      "train --method hybrid+krr --krr-kernel ard --krr-length-scales 0.5,1 --krr-ridges 0.03"
+      " --krr-folds 3 --out " +
+          q(model) + common,
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = icv_test::run_tool("icv-learn-loc", "train --method geometric --out " + q(geo) + common, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto mj = nlohmann::json::parse(icv_test::slurp(model));
+  EXPECT_EQ(mj["kernel_ridge"]["kernel"], "rbf-ard");
+  const auto inputs = mj["kernel_ridge"]["inputs"].get<std::size_t>();
+  ASSERT_EQ(mj["kernel_ridge"]["choices"].size(), 3u);
+  for (const auto& c : mj["kernel_ridge"]["choices"]) {
+    ASSERT_EQ(c["length_scales"].size(), inputs);
+    // The 4 blob centres (the first inputs) share one length scale.
+    for (int i = 1; i < 4; ++i) EXPECT_EQ(c["length_scales"][i], c["length_scales"][0]);
+  }
+  auto mean_error = [&](const std::string& m) {
+    const std::string pred = dir / "pred.csv";
+    const auto p = icv_test::run_tool(
+        "icv-learn-loc", "predict --model " + q(m) + " --data " + q(data.string()) + " --out " + q(pred),
+        dir);
+    EXPECT_EQ(p.status, 0) << p.err;
+    const loc::Table t = loc::read_csv(pred), truth = loc::read_csv(data);
+    return Eigen::VectorXd((t.values - truth.select(t.names)).cwiseAbs().colwise().mean().transpose());
+  };
+  const Eigen::VectorXd h = mean_error(model), g = mean_error(geo);
+  for (int c = 0; c < 3; ++c) EXPECT_LT(h(c), g(c)) << c;
+  EXPECT_LT(h.sum(), 0.85 * g.sum());
+}
+
 TEST(LearnLocTool, BadKernelRidgeFlagsExitTwo) {
   icv_test::TempDir dir;
   const std::string rows = dir / "rows.csv";
@@ -170,6 +212,7 @@ TEST(LearnLocTool, BadKernelRidgeFlagsExitTwo) {
   check(base + " --method krr --krr-length-scales -1", "--krr-length-scales");
   check(base + " --method krr --krr-loss l1", "--krr-loss");
   check(base + " --method krr --krr-folds 1", "--krr-folds");
+  check(base + " --method krr --krr-kernel sum", "--krr-kernel");
   check(base + " --method ann+krr", "only hybrid");
   check(base + " --method hybrid+magic", "--residual 'magic'");
   check(base + " --method hybrid --residual magic", "--residual 'magic'");

@@ -26,6 +26,21 @@ Eigen::MatrixXd kernel(const Eigen::MatrixXd& d2, double length_scale, Eigen::In
   return (-d2.array() / s).exp().matrix();
 }
 
+Eigen::MatrixXd ard_kernel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                           const std::vector<double>& scales) {
+  const Eigen::ArrayXd inv =
+      Eigen::Map<const Eigen::ArrayXd>(scales.data(), static_cast<Eigen::Index>(scales.size())).inverse();
+  const Eigen::MatrixXd sa = (a.array().rowwise() * inv.transpose()).matrix();
+  const Eigen::MatrixXd sb = (b.array().rowwise() * inv.transpose()).matrix();
+  return (-0.5 * squared_distances(sa, sb).array()).exp().matrix();
+}
+
+// The kernel of a choice between the rows of a and those of b.
+Eigen::MatrixXd kernel_of(const KrrChoice& c, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  if (!c.length_scales.empty()) return ard_kernel(a, b, c.length_scales);
+  return kernel(squared_distances(a, b), c.length_scale, a.cols());
+}
+
 Eigen::MatrixXd block(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& rows,
                       const std::vector<Eigen::Index>& cols) {
   Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(cols.size()));
@@ -67,6 +82,90 @@ Eigen::VectorXd huber_refit(const Eigen::MatrixXd& k, double ridge, const Eigen:
   return alpha;
 }
 
+struct InnerFolds {
+  std::vector<std::vector<Eigen::Index>> train, test;
+};
+
+// The summed absolute inner-fold error of one target under a kernel, at the best of the ridges.
+double inner_error(const Eigen::MatrixXd& kern, const Eigen::VectorXd& y, const InnerFolds& folds,
+                   const std::vector<double>& ridges, double& best_ridge) {
+  std::vector<double> err(ridges.size(), 0.0);
+  for (std::size_t f = 0; f < folds.train.size(); ++f) {
+    const auto& tr = folds.train[f];
+    const auto& te = folds.test[f];
+    const Eigen::MatrixXd ktr = block(kern, tr, tr), kte = block(kern, te, tr);
+    const Eigen::MatrixXd ytr = rows_of(y, tr), yte = rows_of(y, te);
+    const double mean = ytr.mean();
+    const Eigen::MatrixXd centred = ytr.array() - mean;
+    for (std::size_t ri = 0; ri < ridges.size(); ++ri)
+      err[ri] += ((kte * solve(ktr, ridges[ri], centred)).array() + mean - yte.array()).abs().sum();
+  }
+  const auto best = std::min_element(err.begin(), err.end());
+  best_ridge = ridges[static_cast<std::size_t>(best - err.begin())];
+  return *best;
+}
+
+// Automatic relevance determination by coordinate search: from the isotropic choice, each group of
+// inputs in turn has its length scale doubled or halved (and again, while that helps) when that
+// lowers the grouped inner cross-validation error (the ridge re-chosen from the grid each time),
+// until a sweep over the groups changes nothing. The inner folds hold target positions out whole,
+// as the outer ones do, so an input that only helps to recognise a training position is not
+// rewarded; the multipliers are bounded (1/8 to 64: at 64 an input is as good as switched off).
+void ard_search(const Eigen::MatrixXd& centres, const Eigen::VectorXd& y, const InnerFolds& folds,
+                const std::vector<int>& input_groups, const std::vector<double>& ridges, KrrChoice& c) {
+  constexpr int kMaxSweeps = 4;
+  constexpr double kMinMultiplier = 0.125, kMaxMultiplier = 64.0, kGain = 1e-3;
+  const auto d = static_cast<std::size_t>(centres.cols());
+  const double base = c.length_scale * std::sqrt(static_cast<double>(d));
+  std::vector<int> ids(input_groups);
+  if (ids.empty()) {
+    for (std::size_t i = 0; i < d; ++i) ids.push_back(static_cast<int>(i));
+  }
+  std::vector<int> distinct(ids);
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  std::vector<double> mult(distinct.size(), 1.0);
+  auto scales_of = [&](const std::vector<double>& m) {
+    std::vector<double> out(d);
+    for (std::size_t i = 0; i < d; ++i) {
+      const auto g = std::lower_bound(distinct.begin(), distinct.end(), ids[i]) - distinct.begin();
+      out[i] = base * m[static_cast<std::size_t>(g)];
+    }
+    return out;
+  };
+  KrrChoice trial = c;
+  trial.length_scales = scales_of(mult);
+  double ridge = c.ridge;
+  double best = inner_error(kernel_of(trial, centres, centres), y, folds, ridges, ridge);
+  c.ridge = ridge;
+  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+    bool moved = false;
+    for (std::size_t g = 0; g < mult.size(); ++g) {
+      for (double factor : {2.0, 0.5}) {
+        bool improved = true, any = false;
+        while (improved) {
+          improved = false;
+          std::vector<double> m = mult;
+          m[g] *= factor;
+          if (m[g] < kMinMultiplier || m[g] > kMaxMultiplier) break;
+          trial.length_scales = scales_of(m);
+          const double e = inner_error(kernel_of(trial, centres, centres), y, folds, ridges, ridge);
+          if (e < best * (1.0 - kGain)) {
+            best = e;
+            mult = m;
+            c.ridge = ridge;
+            improved = any = moved = true;
+          }
+        }
+        if (any) break;  // doubling helped: do not try halving straight back
+      }
+    }
+    if (!moved) break;
+  }
+  c.length_scales = scales_of(mult);
+  c.inner_mae = best / static_cast<double>(y.size());
+}
+
 Json numbers(const Eigen::MatrixXd& m) {
   return Json(std::vector<double>(m.data(), m.data() + m.size()));  // column-major
 }
@@ -85,6 +184,14 @@ Eigen::MatrixXd numbers_from(const Json& j, Eigen::Index rows, Eigen::Index cols
 
 }  // namespace
 
+const char* to_string(KrrKernel k) { return k == KrrKernel::ard ? "ard" : "iso"; }
+
+KrrKernel krr_kernel_from_string(const std::string& name) {
+  if (name == "iso") return KrrKernel::iso;
+  if (name == "ard") return KrrKernel::ard;
+  throw cgpip::InputError("--krr-kernel '" + name + "': expected iso or ard");
+}
+
 std::vector<KrrChoice> KernelRidge::train(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y,
                                           const std::vector<long>& groups, const KrrOptions& o) {
   if (x.rows() < 2 || y.rows() != x.rows() || x.cols() < 1 || y.cols() < 1)
@@ -100,13 +207,16 @@ std::vector<KrrChoice> KernelRidge::train(const Eigen::MatrixXd& x, const Eigen:
   for (double r : o.ridges) {
     if (!(r > 0.0) || !std::isfinite(r)) throw cgpip::InputError("--krr-ridges: must be > 0");
   }
+  const bool ard = o.kernel == KrrKernel::ard;
+  if (ard && !o.input_groups.empty() && static_cast<Eigen::Index>(o.input_groups.size()) != x.cols())
+    throw cgpip::InputError("kernel ridge: one relevance group an input expected");
   huber_ = o.huber;
   in_norm_ = Normaliser::fit(x);
   centres_ = in_norm_.apply(x);
   y_mean_ = y.colwise().mean();
   const Eigen::Index n = x.rows(), d = x.cols(), m = y.cols();
   const Eigen::MatrixXd d2 = squared_distances(centres_, centres_);
-  choices_.assign(static_cast<std::size_t>(m), KrrChoice{o.length_scales[0], o.ridges[0], 0.0});
+  choices_.assign(static_cast<std::size_t>(m), KrrChoice{o.length_scales[0], o.ridges[0], 0.0, {}});
 
   const std::vector<long> g = groups.empty() ? one_group_per_row(n) : groups;
   long distinct = 0;
@@ -117,14 +227,20 @@ std::vector<KrrChoice> KernelRidge::train(const Eigen::MatrixXd& x, const Eigen:
   }
   const int k = static_cast<int>(std::min<long>(o.inner_folds, distinct));
   const bool search = (o.length_scales.size() > 1 || o.ridges.size() > 1) && k >= 2;
-  if (search) {
+  InnerFolds inner;
+  if (k >= 2) {
     const std::vector<int> folds = grouped_folds(g, k, o.seed);
-    std::vector<std::vector<Eigen::Index>> train_rows(static_cast<std::size_t>(k)),
-        test_rows(static_cast<std::size_t>(k));
+    inner.train.resize(static_cast<std::size_t>(k));
+    inner.test.resize(static_cast<std::size_t>(k));
     for (Eigen::Index r = 0; r < n; ++r) {
       for (int f = 0; f < k; ++f)
-        (f == folds[static_cast<std::size_t>(r)] ? test_rows : train_rows)[f].push_back(r);
+        (f == folds[static_cast<std::size_t>(r)] ? inner.test : inner.train)[static_cast<std::size_t>(f)]
+            .push_back(r);
     }
+  }
+  const auto& train_rows = inner.train;
+  const auto& test_rows = inner.test;
+  if (search) {
     // err(l, r) per target: the summed absolute error over every held-out row.
     const auto nl = o.length_scales.size(), nr = o.ridges.size();
     std::vector<Eigen::RowVectorXd> err(nl * nr, Eigen::RowVectorXd::Zero(m));
@@ -150,18 +266,23 @@ std::vector<KrrChoice> KernelRidge::train(const Eigen::MatrixXd& x, const Eigen:
           const double e = err[li * nr + ri](t) / static_cast<double>(n);
           if (e < best) {
             best = e;
-            choices_[static_cast<std::size_t>(t)] = {o.length_scales[li], o.ridges[ri], e};
+            choices_[static_cast<std::size_t>(t)] = {o.length_scales[li], o.ridges[ri], e, {}};
           }
         }
       }
     }
+  }
+  if (ard && k >= 2) {
+    for (Eigen::Index t = 0; t < m; ++t)
+      ard_search(centres_, y.col(t), inner, o.input_groups, o.ridges, choices_[static_cast<std::size_t>(t)]);
   }
   // The final weights on every row, one solve for each distinct choice.
   alpha_.resize(n, m);
   const Eigen::MatrixXd centred = y.rowwise() - y_mean_;
   for (Eigen::Index t = 0; t < m; ++t) {
     const KrrChoice& c = choices_[static_cast<std::size_t>(t)];
-    const Eigen::MatrixXd kern = kernel(d2, c.length_scale, d);
+    const Eigen::MatrixXd kern =
+        c.length_scales.empty() ? kernel(d2, c.length_scale, d) : kernel_of(c, centres_, centres_);
     alpha_.col(t) = solve(kern, c.ridge, centred.col(t));
     if (o.huber) alpha_.col(t) = huber_refit(kern, c.ridge, centred.col(t), alpha_.col(t));
   }
@@ -173,20 +294,31 @@ Eigen::MatrixXd KernelRidge::predict(const Eigen::MatrixXd& x) const {
     throw cgpip::InputError("kernel ridge: " + std::to_string(x.cols()) + " input columns, the model has " +
                             std::to_string(inputs()));
   }
-  const Eigen::MatrixXd d2 = squared_distances(in_norm_.apply(x), centres_);
+  const Eigen::MatrixXd xn = in_norm_.apply(x);
+  const Eigen::MatrixXd d2 = squared_distances(xn, centres_);
   Eigen::MatrixXd out(x.rows(), outputs());
   for (Eigen::Index t = 0; t < outputs(); ++t) {
     const KrrChoice& c = choices_[static_cast<std::size_t>(t)];
-    out.col(t) = (kernel(d2, c.length_scale, inputs()) * alpha_.col(t)).array() + y_mean_(t);
+    const Eigen::MatrixXd kern =
+        c.length_scales.empty() ? kernel(d2, c.length_scale, inputs()) : kernel_of(c, xn, centres_);
+    out.col(t) = (kern * alpha_.col(t)).array() + y_mean_(t);
   }
   return out;
 }
 
 Json KernelRidge::to_json() const {
   Json choices = Json::array();
-  for (const auto& c : choices_)
-    choices.push_back({{"length_scale", c.length_scale}, {"ridge", c.ridge}, {"inner_mae", c.inner_mae}});
-  return {{"kernel", "rbf"},
+  bool ard = false;
+  for (const auto& c : choices_) {
+    Json cj{{"length_scale", c.length_scale}, {"ridge", c.ridge}, {"inner_mae", c.inner_mae}};
+    if (!c.length_scales.empty()) {
+      cj["length_scales"] = c.length_scales;
+      ard = true;
+    }
+    choices.push_back(std::move(cj));
+  }
+  // "rbf-ard", not "rbf": a reader that knows only one length scale a target rejects the model.
+  return {{"kernel", ard ? "rbf-ard" : "rbf"},
           {"loss", huber_ ? "huber" : "squared"},
           {"rows", centres_.rows()},
           {"inputs", inputs()},
@@ -201,8 +333,8 @@ Json KernelRidge::to_json() const {
 KernelRidge KernelRidge::from_json(const Json& j, const std::string& what) {
   const std::string w = what + ": kernel ridge";
   try {
-    if (!j.is_object() || j.value("kernel", std::string()) != "rbf")
-      throw cgpip::InputError(w + ": no rbf kernel");
+    const std::string kind = j.is_object() ? j.value("kernel", std::string()) : std::string();
+    if (kind != "rbf" && kind != "rbf-ard") throw cgpip::InputError(w + ": no rbf kernel");
     KernelRidge k;
     k.huber_ = j.value("loss", std::string("squared")) == "huber";
     const auto rows = j.at("rows").get<Eigen::Index>(), in = j.at("inputs").get<Eigen::Index>(),
@@ -218,9 +350,19 @@ KernelRidge KernelRidge::from_json(const Json& j, const std::string& what) {
     if (!ch.is_array() || static_cast<Eigen::Index>(ch.size()) != out)
       throw cgpip::InputError(w + ": one choice a target expected");
     for (const auto& c : ch) {
-      KrrChoice kc{c.at("length_scale").get<double>(), c.at("ridge").get<double>(),
-                   c.value("inner_mae", 0.0)};
+      KrrChoice kc;
+      kc.length_scale = c.at("length_scale").get<double>();
+      kc.ridge = c.at("ridge").get<double>();
+      kc.inner_mae = c.value("inner_mae", 0.0);
       if (!(kc.length_scale > 0.0)) throw cgpip::InputError(w + ": length scale must be > 0");
+      if (kind == "rbf-ard") {
+        kc.length_scales = c.at("length_scales").get<std::vector<double>>();
+        if (static_cast<Eigen::Index>(kc.length_scales.size()) != in)
+          throw cgpip::InputError(w + ": one length scale an input expected");
+        for (double l : kc.length_scales) {
+          if (!(l > 0.0) || !std::isfinite(l)) throw cgpip::InputError(w + ": length scale must be > 0");
+        }
+      }
       k.choices_.push_back(kc);
     }
     return k;

@@ -1,5 +1,6 @@
 #include "icv/localisation/localiser.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -47,6 +48,22 @@ Eigen::MatrixXd network_inputs(const Table& table, const LocaliserSpec& spec,
   Eigen::MatrixXd out(x.rows(), x.cols() + 3);
   out << x, geometric;
   return out;
+}
+
+// The kernel ridge's relevance groups (KrrOptions::input_groups): the blob centres share one
+// length scale (they are one measurement, in pixels), the geometric estimate another, and every
+// other input (an encoder) has its own.
+std::vector<int> relevance_groups(const LocaliserSpec& spec) {
+  std::vector<int> ids;
+  const auto& g = spec.geometry;
+  for (std::size_t i = 0; i < spec.inputs.size(); ++i) {
+    const std::string& name = spec.inputs[i];
+    const bool blob = std::find(g.left_px.begin(), g.left_px.end(), name) != g.left_px.end() ||
+                      std::find(g.right_px.begin(), g.right_px.end(), name) != g.right_px.end();
+    ids.push_back(blob ? 0 : static_cast<int>(i) + 2);
+  }
+  if (spec.method == Method::hybrid) ids.insert(ids.end(), 3, 1);
+  return ids;
 }
 
 bool uses_geometry(Method m) { return m == Method::geometric || m == Method::hybrid; }
@@ -196,7 +213,9 @@ Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const 
   const Eigen::MatrixXd xu = pick(x, usable), tu = pick(target, usable);
   if (uses_kernel_ridge(spec)) {
     KernelRidge k;
-    k.train(xu, tu, g, spec.krr);
+    KrrOptions o = spec.krr;
+    if (o.input_groups.empty()) o.input_groups = relevance_groups(spec);
+    k.train(xu, tu, g, o);
     loc.kernel_ridge_.push_back(std::move(k));
   }
   for (int i = 0; i < (uses_networks(spec) ? spec.ensemble : 0); ++i) {

@@ -16,6 +16,11 @@
 
 namespace icv::localisation {
 
+// iso: one length scale for every input, from the grid by inner cross-validation. ard (automatic
+// relevance determination): then a multiplier of that length scale for each group of inputs
+// (input_groups), by a coordinate search on the same grouped inner cross-validation.
+enum class KrrKernel { iso, ard };
+
 struct KrrOptions {
   // Length scales of k(a, b) = exp(-|a - b|^2 / (2 l^2 d)) on the normalised inputs (d of them, so
   // 1 means one standard deviation on every input), and ridges (the noise-to-signal ratio added to
@@ -27,12 +32,21 @@ struct KrrOptions {
   // always fits the squared loss (one solve serves every target) and scores the absolute error.
   bool huber = true;
   std::uint64_t seed = 1;
+  KrrKernel kernel = KrrKernel::iso;
+  // ard: one id an input; inputs with one id share a length scale multiplier. Empty: one a column.
+  std::vector<int> input_groups;
 };
+
+const char* to_string(KrrKernel k);
+KrrKernel krr_kernel_from_string(const std::string& name);  // throws cgpip::InputError
 
 struct KrrChoice {
   double length_scale = 0.0;
   double ridge = 0.0;
   double inner_mae = 0.0;  // mean absolute error of the choice in the inner folds (0 if none run)
+  // ard: one length scale per input, k(a, b) = exp(-1/2 sum_i ((a_i - b_i) / l_i)^2) (the
+  // isotropic kernel has l_i = length_scale sqrt(d)); empty for the isotropic kernel.
+  std::vector<double> length_scales;
 };
 
 class KernelRidge {
