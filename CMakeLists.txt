@@ -15,6 +15,20 @@ option(ICV_BUILD_TESTS "Build the tests" ON)
 option(ICV_BUILD_BENCH "Build the benchmarks" ON)
 option(ICV_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
+# ccache, when installed (make deps installs it): a clean clone rebuilds in minutes what an earlier
+# build of the same sources compiled already. Paths under the source folder are hashed relative to
+# it, so clones in other folders share the cache. The test programs bypass it (tests/CMakeLists.txt:
+# precompiled headers instead).
+option(ICV_CCACHE "Compile through ccache when it is installed" ON)
+if(ICV_CCACHE)
+  find_program(ICV_CCACHE_PROGRAM ccache)
+  if(ICV_CCACHE_PROGRAM)
+    set(ICV_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+                     ${ICV_CCACHE_PROGRAM})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${ICV_LAUNCHER})
+  endif()
+endif()
+
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105651).

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev libcli11-dev \
-        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev chromium
+        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev chromium ccache
 DEMO := out/demo
 # The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
 UNIT_TESTS := test_cgpip test_runtime test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency
@@ -45,7 +45,8 @@ bench: deps build
 
 # The unit tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 sanitize: deps
-	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DICV_SANITIZE=ON -DICV_BUILD_BENCH=OFF
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DICV_SANITIZE=ON -DICV_BUILD_BENCH=OFF \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
 	cmake --build build-asan -j$(JOBS) --target $(UNIT_TESTS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j$(JOBS) -L unit
 
