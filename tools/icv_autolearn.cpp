@@ -157,14 +157,9 @@ std::optional<icv::LocalisationConfig> encoder_config(const Flags& f) {
       throw cgpip::InputError(std::string("--encoders: ") + e.what());
     }
   };
-  icv::LocalisationConfig config;
-  config.head_version = f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2;
-  const auto comma = f.encoders.find(',');
-  config.head = open(f.encoders.substr(0, comma));
-  if (comma != std::string::npos) config.torso = open(f.encoders.substr(comma + 1));
-  config.encoder_tolerance = f.encoder_tolerance;
-  icv::check_encoders(config);
-  return config;
+  return icv::encoder_config(
+      f.encoders, f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2,
+      f.encoder_tolerance, open);
 }
 
 // The left eye's camera and pose when the view was taken.

@@ -207,13 +207,9 @@ std::shared_ptr<const icv::hw::EncoderHistory> encoder_log(const std::string& sp
 
 // --encoders HEAD[,TORSO] and the head version, as the localiser and the gaze stage use them.
 icv::LocalisationConfig encoder_config(const Flags& f) {
-  icv::LocalisationConfig config;
-  config.head_version = f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2;
-  const auto comma = f.encoders.find(',');
-  config.head = encoder_log(f.encoders.substr(0, comma));
-  if (comma != std::string::npos) config.torso = encoder_log(f.encoders.substr(comma + 1));
-  config.encoder_tolerance = f.encoder_tolerance;
-  return config;
+  return icv::encoder_config(
+      f.encoders, f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2,
+      f.encoder_tolerance, encoder_log);
 }
 
 std::unique_ptr<icv::Stage> localisation_stage(const Flags& f, bool stereo,

@@ -16,7 +16,6 @@ using icv_test::run_tool;
 using icv_test::TempDir;
 namespace geo = icv::geometry;
 
-
 struct Scene {
   std::vector<Eigen::Vector3d> truth;
   std::vector<bool> in_right;
@@ -190,54 +189,19 @@ void write_teacher_rows(const TempDir& dir, const Eigen::Vector3d& offset) {
   }
 }
 
-TEST(IcvRunLocalisation, AModelFromIcvLearnLocGivesPositionsInItsTeachersFrame) {
+// Trains an icv-learn-loc model (`train_args`: the method and its inputs) on teacher rows offset
+// by a known shift, runs it with icv-run on the rendered recording, and checks every localised
+// frame against the truth in the teacher's frame.
+void expect_model_localises(const std::string& train_args) {
   TempDir dir;
   const Scene scene = render(dir, 4, 2);
   const Eigen::Vector3d offset(0.10, -0.25, 0.40);
   write_teacher_rows(dir, offset);
   const auto train = run_tool("icv-learn-loc",
-                              "train --method geometric --no-scale --calibration " + q(dir / "icubEyes.ini") +
+                              "train " + train_args + " --no-scale --calibration " + q(dir / "icubEyes.ini") +
                                   " --head-version 2 --image-size 320x240 --data " + q(dir / "teacher.csv") +
                                   " --targets x_mm,y_mm,z_mm --out " + q(dir / "model.json"),
                               dir);
-  ASSERT_EQ(train.status, 0) << train.err;
-  std::string args = localise_args(dir);
-  args.replace(args.find("--localiser geometric"), 21, "--localiser model:" + q(dir / "model.json"));
-  const auto r = run_tool("icv-run",
-                          args + " --encoders datadumper:" + q(dir / "head") +
-                              ",datadumper:" + q(dir / "torso") + " --detections - --quiet",
-                          dir);
-  ASSERT_EQ(r.status, 0) << r.err;
-  const auto lines = json_lines(r.out);
-  ASSERT_EQ(lines.size(), 4u);
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    const auto& loc = lines[i]["localisation"]["ball"];
-    if (!scene.in_right[i]) {
-      EXPECT_TRUE(loc["position"].is_null()) << loc.dump();
-      continue;
-    }
-    ASSERT_TRUE(loc.contains("x")) << loc.dump();
-    EXPECT_EQ(loc["frame"], "model");
-    const Eigen::Vector3d got(loc["x"].get<double>(), loc["y"].get<double>(), loc["z"].get<double>());
-    EXPECT_LT((got - (scene.truth[i] + offset)).norm(), 0.01) << "frame " << i << ": " << loc.dump();
-  }
-}
-
-// The same with a hybrid whose residual is a kernel ridge (icv-learn-loc --method hybrid+krr): the
-// model carries its training rows and weights, and icv-run applies them to live blobs.
-TEST(IcvRunLocalisation, AHybridKernelRidgeModelRunsToo) {
-  TempDir dir;
-  const Scene scene = render(dir, 4, 2);
-  const Eigen::Vector3d offset(0.10, -0.25, 0.40);
-  write_teacher_rows(dir, offset);
-  const auto train =
-      run_tool("icv-learn-loc",
-               "train --method hybrid+krr --no-scale --calibration " + q(dir / "icubEyes.ini") +
-                   " --head-version 2 --image-size 320x240 --data " + q(dir / "teacher.csv") +
-                   " --inputs img1_cx_px,img1_cy_px,img2_cx_px,img2_cy_px --targets x_mm,y_mm,z_mm"
-                   " --out " +
-                   q(dir / "model.json"),
-               dir);
   ASSERT_EQ(train.status, 0) << train.err;
   std::string args = localise_args(dir);
   args.replace(args.find("--localiser geometric"), 21, "--localiser model:" + q(dir / "model.json"));
@@ -256,11 +220,22 @@ TEST(IcvRunLocalisation, AHybridKernelRidgeModelRunsToo) {
       continue;
     }
     ASSERT_TRUE(loc.contains("x")) << loc.dump();
+    EXPECT_EQ(loc["frame"], "model");
     ++localised;
     const Eigen::Vector3d got(loc["x"].get<double>(), loc["y"].get<double>(), loc["z"].get<double>());
     EXPECT_LT((got - (scene.truth[i] + offset)).norm(), 0.01) << "frame " << i << ": " << loc.dump();
   }
   EXPECT_GT(localised, 0);
+}
+
+TEST(IcvRunLocalisation, AModelFromIcvLearnLocGivesPositionsInItsTeachersFrame) {
+  expect_model_localises("--method geometric");
+}
+
+// A hybrid whose residual is a kernel ridge: the model carries its training rows and weights, and
+// icv-run applies them to live blobs.
+TEST(IcvRunLocalisation, AHybridKernelRidgeModelRunsToo) {
+  expect_model_localises("--method hybrid+krr --inputs img1_cx_px,img1_cy_px,img2_cx_px,img2_cy_px");
 }
 
 TEST(IcvRunLocalisation, BadModelsAreOneLineAndExitStatus2) {

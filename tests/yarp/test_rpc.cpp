@@ -205,7 +205,7 @@ TEST(YarpRpc, MoBeEGetsMkDefAndSetThroughTheClient) {
   EXPECT_EQ(mobee.commands(), (std::vector<std::string>{"ls", "mk sph 0.04 -0.25 0.125 0.5", "def sph1 tgt",
                                                         "set sph1 -0.25 0.125 0.75"}));
   // What arrived is the Bottle itself, not its text: strings and float64s.
-  const y::Bottle& set = mobee.bottles().back();
+  const y::Bottle set = mobee.bottles().back();  // a copy: bottles() returns a copy of the list
   EXPECT_EQ(set, (y::Bottle{"set", "sph1", -0.25, 0.125, 0.75}));
   EXPECT_TRUE(set[2].is(y::Type::float64));
 }

@@ -3,6 +3,7 @@
 // kinematics (geometric) or by a model trained with icv-learn-loc.
 #pragma once
 
+#include <functional>
 #include <icv/geometry/calibration.hpp>
 #include <icv/geometry/kinematics.hpp>
 #include <icv/hw/encoders.hpp>
@@ -38,6 +39,12 @@ std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, do
 // Throws cgpip::InputError ("--encoders: ...") when there is no head history or a history's width
 // does not fit the iCub's chains.
 void check_encoders(const LocalisationConfig& config);
+
+// The histories of --encoders HEAD[,TORSO], each spec opened by `open` (e.g. hw::open_encoders:
+// a recording or a yarp: port), checked by check_encoders.
+using EncoderOpener = std::function<std::shared_ptr<const hw::EncoderHistory>(const std::string& spec)>;
+LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersion version, double tolerance,
+                                  const EncoderOpener& open);
 
 // Writes FrameData::extra["localisation"][NAME] for every filter:
 //   {"x", "y", "z"} (root frame, metres), "frame": "root", "residual_m" (distance between the two rays),

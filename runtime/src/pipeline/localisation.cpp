@@ -29,6 +29,18 @@ void check_encoders(const LocalisationConfig& config) {
   }
 }
 
+LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersion version, double tolerance,
+                                  const EncoderOpener& open) {
+  LocalisationConfig config;
+  config.head_version = version;
+  const auto comma = specs.find(',');
+  config.head = open(specs.substr(0, comma));
+  if (comma != std::string::npos) config.torso = open(specs.substr(comma + 1));
+  config.encoder_tolerance = tolerance;
+  check_encoders(config);
+  return config;
+}
+
 std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double timestamp) {
   const auto within = " s of the frame";
   if (!config.head) return std::string("no head encoder recording");
