@@ -85,15 +85,24 @@ TEST(LearnLocTool, GroupedCrossValidationOfEveryMethod) {
             j["methods"]["geometric"]["abs_error"]["3d"]["mean"].get<double>());
 }
 
+namespace {
+
+// icv-learn-loc ARGS exits 2 with one line on stderr that contains `needle`.
+void expect_input_error(const icv_test::TempDir& dir, const std::string& args, const std::string& needle) {
+  const auto r = icv_test::run_tool("icv-learn-loc", args, dir);
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+  EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+}
+
+}  // namespace
+
 TEST(LearnLocTool, BadInputIsOneLineAndExitTwo) {
   icv_test::TempDir dir;
   const std::string rows = dir / "rows.csv";
   cgpip::write_file_atomically(rows, "a,b,t\n1,2,3\n4,nan,6\n7,8,9\n10,11,12\n");
   auto check = [&](const std::string& args, const std::string& needle) {
-    const auto r = icv_test::run_tool("icv-learn-loc", args, dir);
-    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
-    EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    expect_input_error(dir, args, needle);
   };
   const std::string out = " --out " + q(dir / "m.json");
   check("train --data " + q(rows) + " --inputs a,c --targets t" + out, "no column 'c'");
@@ -201,10 +210,7 @@ TEST(LearnLocTool, BadKernelRidgeFlagsExitTwo) {
   const std::string rows = dir / "rows.csv";
   cgpip::write_file_atomically(rows, "a,b,t\n1,2,3\n4,5,6\n7,8,9\n10,11,12\n");
   auto check = [&](const std::string& args, const std::string& needle) {
-    const auto r = icv_test::run_tool("icv-learn-loc", args, dir);
-    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
-    EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    expect_input_error(dir, args, needle);
     EXPECT_FALSE(std::filesystem::exists(dir / "m.json")) << args;
   };
   const std::string base = "train --data " + q(rows) + " --inputs a,b --targets t --out " + q(dir / "m.json");
