@@ -250,7 +250,14 @@ TEST(IcvRunYarp, LiveEncoderPortsPairEachStereoFrameWithTheNearestReading) {
     const y::Envelope stamp{i, times[static_cast<std::size_t>(i)]};
     write_acked(left, y::encode_image_message(images[static_cast<std::size_t>(i)].first, stamp));
     write_acked(right, y::encode_image_message(images[static_cast<std::size_t>(i)].second, stamp));
-    ASSERT_EQ(yarp_test::next_event(reader, d, pending), E::message);  // this frame's detections
+    // This frame's detections; when they do not come, icv-run's own account says why.
+    E event = E::none;
+    try {
+      event = yarp_test::next_event(reader, d, pending);
+    } catch (const std::exception& e) {
+      FAIL() << "frame " << i << ": " << e.what() << "\nicv-run: " << run.get().err;
+    }
+    ASSERT_EQ(event, E::message);
     reader.send(yarp_test::yarp_number(0));
   }
   const auto r = run.get();
