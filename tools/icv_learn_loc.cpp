@@ -19,7 +19,8 @@ namespace {
 
 // The flags of train and compare.
 struct Flags {
-  std::string data, inputs, targets, group, method = "ann", methods = "geometric,ann,hybrid", out;
+  std::string data, inputs, targets, group, method = "ann", methods = "geometric,ann,hybrid", out,
+                                            predictions;
   int cv = 0, ensemble = 1;
   bool json = false;
   std::string hidden = "32,32", activation = "tanh";
@@ -86,6 +87,9 @@ void add_common(CLI::App* app, Flags& f) {
                   "Column(s) whose equal values form a group (a target position), e.g. COL or COLX,COLY");
   app->add_option("--cv", f.cv, "K-fold cross-validation, grouped by --group");
   app->add_flag("--json", f.json, "Print the cross-validation figures as JSON");
+  app->add_option("--predictions", f.predictions,
+                  "With --cv: write the out-of-fold predictions (CSV: row, fold, group number, then "
+                  "METHOD.TARGET columns)");
   app->add_option("--hidden", f.hidden, "Hidden layer sizes, e.g. 32,32")->capture_default_str();
   app->add_option("--activation", f.activation, "tanh or relu")->capture_default_str();
   app->add_option("--l2", f.training.l2, "L2 weight decay")->capture_default_str();
@@ -199,6 +203,7 @@ std::vector<long> groups_of(const loc::Table& t, const Flags& f) {
 
 // Runs cross-validation for each method on the same folds and prints the figures.
 int run_cv(const Flags& f, const std::vector<MethodName>& methods) {
+  if (!f.predictions.empty()) icv_tools::require_writable_file(f.predictions, "--predictions");
   const loc::Table table = loc::read_csv(f.data);
   const auto groups = groups_of(table, f);
   const auto folds =
@@ -209,10 +214,15 @@ int run_cv(const Flags& f, const std::vector<MethodName>& methods) {
   text << f.cv << "-fold cross-validation of " << f.data << " (" << table.rows() << " rows"
        << (f.group.empty() ? ", one group a row" : ", grouped by " + f.group) << ", seed " << f.seed << ")\n";
   text << "mean / median / p90 absolute error, in the targets' unit\n";
+  // Out-of-fold predictions: which row, its fold and group, then each method's targets.
+  std::vector<std::string> names{"row", "fold", "group"};
+  std::vector<Eigen::MatrixXd> predicted;
   for (const auto& method : methods) {
     const loc::LocaliserSpec spec = make_spec(f, method);
     const loc::CvResult r = loc::cross_validate(table, spec, groups, folds);
     results[method.label] = r.report.to_json();
+    for (const auto& t : spec.targets) names.push_back(method.label + "." + t);
+    predicted.push_back(r.predictions);
     for (const auto& a : r.report.axes) {
       text << std::left << std::setw(11) << method.label << " " << std::setw(24) << a.name << std::right
            << std::setw(9) << a.mean << std::setw(9) << a.median << std::setw(9) << a.p90 << "\n";
@@ -221,6 +231,23 @@ int run_cv(const Flags& f, const std::vector<MethodName>& methods) {
       text << std::left << std::setw(11) << method.label << " " << r.report.missing
            << " rows without a position (no triangulation), not scored\n";
     }
+  }
+  if (!f.predictions.empty()) {
+    Eigen::Index cols = 3;
+    for (const auto& p : predicted) cols += p.cols();
+    Eigen::MatrixXd out(static_cast<Eigen::Index>(table.rows()), cols);
+    for (Eigen::Index r = 0; r < out.rows(); ++r) {
+      const auto i = static_cast<std::size_t>(r);
+      out(r, 0) = static_cast<double>(r);
+      out(r, 1) = folds[i];
+      out(r, 2) = groups.empty() ? static_cast<double>(r) : static_cast<double>(groups[i]);
+    }
+    Eigen::Index at = 3;
+    for (const auto& p : predicted) {
+      out.middleCols(at, p.cols()) = p;
+      at += p.cols();
+    }
+    cgpip::write_file_atomically(f.predictions, loc::to_csv(names, out));
   }
   if (f.json) {
     std::cout << nlohmann::json{{"data", f.data}, {"folds", f.cv},        {"group", f.group},
@@ -236,6 +263,8 @@ int run_cv(const Flags& f, const std::vector<MethodName>& methods) {
 int run_train(const Flags& f) {
   const MethodName method = parse_method(f.method, f.residual);
   if (f.cv == 0 && f.out.empty()) throw cgpip::InputError("--out: give the model file (or --cv K)");
+  if (f.cv == 0 && !f.predictions.empty())
+    throw cgpip::InputError("--predictions: out-of-fold predictions need --cv K");
   if (!f.out.empty()) icv_tools::require_writable_file(f.out, "--out");
   if (f.cv != 0) run_cv(f, {method});
   if (f.out.empty()) return icv_tools::kExitOk;

@@ -2,8 +2,11 @@
 // grouped cross-validation with bounded errors, and the bad-input exits.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "cgpip/dataset.hpp"
 #include "icv/localisation/csv.hpp"
@@ -61,12 +64,13 @@ TEST(LearnLocTool, GroupedCrossValidationOfEveryMethod) {
   ICV_REQUIRE_DATASET(data, kSet);
   ICV_REQUIRE_DATASET(calibration, kCalibration);
   icv_test::TempDir dir;
-  const auto r =
-      icv_test::run_tool("icv-learn-loc",
-                         "compare --cv 5 --data " + q(data.string()) + " --inputs " + kInputs +
-                             " --targets " + kTargets + " --group derived_katana_point_id --refine" +
-                             " --epochs 300 --calibration " + q(calibration.string()) + " --json",
-                         dir);
+  const std::string predictions = dir / "oof.csv";
+  const auto r = icv_test::run_tool(
+      "icv-learn-loc",
+      "compare --cv 5 --data " + q(data.string()) + " --inputs " + kInputs + " --targets " + kTargets +
+          " --group derived_katana_point_id --refine" + " --epochs 300 --calibration " +
+          q(calibration.string()) + " --json" + " --predictions " + q(predictions),
+      dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["folds"], 5);
@@ -83,6 +87,41 @@ TEST(LearnLocTool, GroupedCrossValidationOfEveryMethod) {
   }
   EXPECT_LT(j["methods"]["hybrid"]["abs_error"]["3d"]["mean"].get<double>(),
             j["methods"]["geometric"]["abs_error"]["3d"]["mean"].get<double>());
+
+  // The out-of-fold predictions: one row per data row, and the reported means follow from them.
+  const loc::Table oof = loc::read_csv(predictions), truth = loc::read_csv(data);
+  ASSERT_EQ(oof.rows(), truth.rows());
+  ASSERT_EQ(oof.names.size(), 3u + 3u * 3u);
+  EXPECT_EQ(oof.names[0], "row");
+  EXPECT_EQ(oof.names[3], "geometric.katana_x_mm");
+  const Eigen::MatrixXd targets = truth.select(loc::split_names(kTargets, "t"));
+  const Eigen::VectorXd group = truth.select({"derived_katana_point_id"}).col(0);
+  // One group number a target position, and all of a position's rows in one fold.
+  std::map<double, std::pair<double, double>> group_of_id;  // id -> (group number, fold)
+  for (Eigen::Index i = 0; i < oof.values.rows(); ++i) {
+    ASSERT_EQ(oof.values(i, 0), static_cast<double>(i));
+    const auto [it, fresh] = group_of_id.try_emplace(group(i), oof.values(i, 2), oof.values(i, 1));
+    EXPECT_EQ(it->second, std::make_pair(oof.values(i, 2), oof.values(i, 1))) << "row " << i;
+  }
+  std::set<double> numbers;
+  for (const auto& [id, g] : group_of_id) numbers.insert(g.first);
+  EXPECT_EQ(numbers.size(), group_of_id.size()) << "distinct positions, distinct group numbers";
+  for (std::size_t m = 0; m < 3; ++m) {
+    const std::string method = oof.names[3 + 3 * m].substr(0, oof.names[3 + 3 * m].find('.'));
+    for (int axis = 0; axis < 3; ++axis) {
+      double sum = 0;
+      int n = 0;
+      for (Eigen::Index i = 0; i < oof.values.rows(); ++i) {
+        const double p = oof.values(i, static_cast<Eigen::Index>(3 + 3 * m) + axis);
+        if (!std::isfinite(p)) continue;
+        sum += std::abs(p - targets(i, axis));
+        ++n;
+      }
+      const std::string name = loc::split_names(kTargets, "t")[static_cast<std::size_t>(axis)];
+      EXPECT_NEAR(sum / n, j["methods"][method]["abs_error"][name]["mean"].get<double>(), 1e-6)
+          << method << " " << name;
+    }
+  }
 }
 
 namespace {
@@ -115,6 +154,11 @@ TEST(LearnLocTool, BadInputIsOneLineAndExitTwo) {
   check("train --data " + q(rows) + " --inputs a --targets t --cv 5 --group t", "groups");
   check("predict --model " + q(rows) + " --data " + q(rows) + " --out " + q(dir / "p.csv"), "rows.csv");
   check("train --data " + q(rows) + " --targets t" + out, "--inputs");
+  check("train --data " + q(rows) + " --inputs a --targets t --predictions " + q(dir / "p.csv") + out,
+        "--predictions");
+  check("compare --data " + q(rows) + " --inputs a --targets t --methods ann --predictions " +
+            q(dir / "no/p.csv"),
+        "--predictions");
   const auto help = icv_test::run_tool("icv-learn-loc", "--help", dir);
   EXPECT_EQ(help.status, 0);
   EXPECT_EQ(icv_test::run_tool("icv-learn-loc", "--version", dir).status, 0);
