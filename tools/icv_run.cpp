@@ -18,6 +18,7 @@
 #include <icv/stages.hpp>
 #include <icv/world/remote_port.hpp>
 #include <icv/world_sink.hpp>
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -55,6 +56,8 @@ struct Flags {
   std::string localiser, calibration, encoders;
   int head_version = 2;
   double encoder_tolerance = 0.05;
+  std::string encoder_sync = "linear";
+  double max_joint_speed = std::numeric_limits<double>::infinity();
   std::string world;
   std::vector<std::string> world_ports;
   icv::world::Options world_options;
@@ -119,6 +122,14 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--encoder-tolerance", f.encoder_tolerance,
                  "Seconds a frame and its encoder reading may differ")
       ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--encoder-sync", f.encoder_sync,
+                 "A frame's joints: linear (interpolated between the readings either side of its time) or "
+                 "nearest (the nearest reading)")
+      ->capture_default_str();
+  app.add_option("--max-joint-speed", f.max_joint_speed,
+                 "No position for frames taken while a joint turns faster than this, deg/s, or at an "
+                 "unknown speed (the pose of a moving head is uncertain); default: no limit")
+      ->check(CLI::PositiveNumber);
   app.add_option("--world", f.world,
                  "World model (needs --localiser): every object's smoothed position, as JSON lines to FILE "
                  "(- for stdout)");
@@ -207,9 +218,16 @@ std::shared_ptr<const icv::hw::EncoderHistory> encoder_log(const std::string& sp
 
 // --encoders HEAD[,TORSO] and the head version, as the localiser and the gaze stage use them.
 icv::LocalisationConfig encoder_config(const Flags& f) {
-  return icv::encoder_config(
+  icv::LocalisationConfig config = icv::encoder_config(
       f.encoders, f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2,
       f.encoder_tolerance, encoder_log);
+  try {
+    config.encoder_sync = icv::hw::parse_encoder_sync(f.encoder_sync);
+  } catch (const std::invalid_argument& e) {
+    throw cgpip::InputError(std::string("--encoder-sync ") + e.what());
+  }
+  config.max_joint_speed = f.max_joint_speed;
+  return config;
 }
 
 std::unique_ptr<icv::Stage> localisation_stage(const Flags& f, bool stereo,

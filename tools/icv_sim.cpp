@@ -29,7 +29,7 @@ struct Flags {
   std::string teacher_centres = "centroid";
   int objects = 0, frames = 30, head_version = 0, antialias = 0, poses_per_target = 10, threads = 0;
   unsigned long long seed = 1;
-  std::optional<double> fps, pixel_noise, encoder_noise, vergence_offset;
+  std::optional<double> fps, pixel_noise, encoder_noise, vergence_offset, encoder_rate;
   double teacher_noise = 0.0;
   bool json = false, quiet = false;
 };
@@ -112,6 +112,10 @@ int main(int argc, char** argv) {
   app.add_option("--encoder-noise", f.encoder_noise,
                  "Gaussian noise on the reported joints, sigma in degrees")
       ->check(CLI::Range(0.0, 30.0));
+  app.add_option("--encoder-rate", f.encoder_rate,
+                 "Encoder readings at this rate, Hz, between the frames as the iCub's state ports send "
+                 "them (e.g. 100; default: one at each frame)")
+      ->check(CLI::Range(0.1, 10000.0));
   app.add_option("--vergence-offset", f.vergence_offset, "Reported vergence = true + this (degrees)")
       ->check(CLI::Range(-90.0, 90.0));
   app.add_option("--head-offsets", f.head_offsets,
@@ -152,6 +156,9 @@ int main(int argc, char** argv) {
     output.out = f.out;
     if (teaching) output.teacher_csv = fs::path(f.teacher);
     output.teacher_noise_px = f.teacher_noise;
+    output.encoder_rate_hz = f.encoder_rate;
+    if (teaching && f.encoder_rate)
+      throw cgpip::InputError("--encoder-rate: not in teacher mode (its poses jump between frames)");
     if (f.teacher_centres == "projected") output.teacher_centres = sim::OutputOptions::Centres::projected;
     sim::check_output(output);  // before any work: nothing is written on bad input
     std::unique_ptr<tbb::global_control> threads;

@@ -1,12 +1,12 @@
-#include "icv/hw/encoders.hpp"
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
+#include "icv/hw/encoders.hpp"
 #include "icv/hw/source.hpp"
 
 namespace icv::hw {
@@ -30,7 +30,8 @@ int time_columns(const fs::path& info) {
     if (line.rfind("Type:", 0) == 0) bottle = line.find("Bottle") != std::string::npos;
     if (line.rfind("Stamp:", 0) == 0) columns = line.find("tx+rx") != std::string::npos ? 2 : 1;
   }
-  if (!bottle) throw SourceError(info.string() + ": not a Bottle recording (encoders are recorded as Bottles)");
+  if (!bottle)
+    throw SourceError(info.string() + ": not a Bottle recording (encoders are recorded as Bottles)");
   return columns;
 }
 
@@ -75,8 +76,9 @@ EncoderLog EncoderLog::read(const fs::path& dir) {
 }
 
 EncoderLog::EncoderLog(std::vector<EncoderReading> readings) : readings_(std::move(readings)) {
-  std::stable_sort(readings_.begin(), readings_.end(),
-                   [](const EncoderReading& a, const EncoderReading& b) { return a.timestamp < b.timestamp; });
+  std::stable_sort(readings_.begin(), readings_.end(), [](const EncoderReading& a, const EncoderReading& b) {
+    return a.timestamp < b.timestamp;
+  });
 }
 
 const EncoderReading* EncoderLog::nearest(double timestamp, double tolerance) const {
@@ -90,6 +92,64 @@ const EncoderReading* EncoderLog::nearest(double timestamp, double tolerance) co
     if (!best || timestamp - before->timestamp <= best->timestamp - timestamp) best = before;
   }
   return std::abs(best->timestamp - timestamp) <= tolerance ? best : nullptr;
+}
+
+std::vector<EncoderReading> EncoderLog::around(double timestamp, std::size_t each_side) const {
+  const auto after = std::upper_bound(readings_.begin(), readings_.end(), timestamp,
+                                      [](double t, const EncoderReading& r) { return t < r.timestamp; });
+  const auto before_count =
+      std::min<std::ptrdiff_t>(after - readings_.begin(), static_cast<std::ptrdiff_t>(each_side));
+  const auto after_count =
+      std::min<std::ptrdiff_t>(readings_.end() - after, static_cast<std::ptrdiff_t>(each_side));
+  return {after - before_count, after + after_count};
+}
+
+const char* to_string(EncoderSync sync) { return sync == EncoderSync::linear ? "linear" : "nearest"; }
+
+EncoderSync parse_encoder_sync(const std::string& name) {
+  if (name == "linear") return EncoderSync::linear;
+  if (name == "nearest") return EncoderSync::nearest;
+  throw std::invalid_argument("'" + name + "': expected nearest or linear");
+}
+
+std::optional<EncoderSample> sample_encoders(const EncoderHistory& history, double timestamp,
+                                             double tolerance, EncoderSync sync) {
+  std::vector<EncoderReading> near = history.around(timestamp, 2);
+  std::erase_if(near,
+                [&](const EncoderReading& r) { return !(std::abs(r.timestamp - timestamp) <= tolerance); });
+  if (near.empty()) return std::nullopt;
+  // The first reading after `timestamp`, if any.
+  const auto after =
+      std::find_if(near.begin(), near.end(), [&](const auto& r) { return r.timestamp > timestamp; });
+  const auto change = [](const EncoderReading& a, const EncoderReading& b, std::vector<double>& rate) {
+    rate.resize(a.values.size());
+    for (std::size_t k = 0; k < rate.size(); ++k)
+      rate[k] = (b.values[k] - a.values[k]) / (b.timestamp - a.timestamp);
+  };
+  EncoderSample s;
+  const bool bracketed = after != near.begin() && after != near.end();
+  if (bracketed) {
+    const EncoderReading &a = *(after - 1), &b = *after;
+    change(a, b, s.rate);
+    if (sync == EncoderSync::linear) {
+      const double w = (timestamp - a.timestamp) / (b.timestamp - a.timestamp);
+      s.values.resize(a.values.size());
+      for (std::size_t k = 0; k < s.values.size(); ++k)
+        s.values[k] = a.values[k] + (b.values[k] - a.values[k]) * w;
+      s.interpolated = true;
+      return s;
+    }
+  } else if (near.size() >= 2) {  // all on one side: the two nearest the moment
+    const auto first = after == near.begin() ? near.begin() : near.end() - 2;
+    if (first[1].timestamp > first[0].timestamp) change(first[0], first[1], s.rate);
+  }
+  // The nearest; on a tie, the earlier.
+  const EncoderReading* best = nullptr;
+  for (const auto& r : near) {
+    if (!best || std::abs(r.timestamp - timestamp) < std::abs(best->timestamp - timestamp)) best = &r;
+  }
+  s.values = best->values;
+  return s;
 }
 
 }  // namespace icv::hw

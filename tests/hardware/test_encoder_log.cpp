@@ -1,4 +1,5 @@
-// Encoder recordings: read back what the dataDumper writer wrote, looked up by nearest time.
+// Encoder recordings: read back what the dataDumper writer wrote, looked up by nearest time or
+// interpolated between the readings either side.
 #include <gtest/gtest.h>
 
 #include "hw_test_util.hpp"
@@ -28,6 +29,55 @@ TEST(EncoderLog, ReadsTheWritersLinesAndFindsTheNearestReading) {
   EXPECT_EQ(log.nearest(10.26, 0.01), nullptr) << "halfway between readings, beyond the tolerance";
   EXPECT_DOUBLE_EQ(log.nearest(0.0, 100.0)->timestamp, 10.0);
   EXPECT_DOUBLE_EQ(log.nearest(99.0, 100.0)->timestamp, 10.4);
+}
+
+// A frame between two readings: linear sync gives the joints at its instant and their speed;
+// nearest gives the nearer reading's; readings beyond the tolerance take no part.
+TEST(EncoderLog, SamplesInterpolateBetweenTheReadingsEitherSide) {
+  using icv::hw::EncoderSync;
+  using icv::hw::sample_encoders;
+  const EncoderLog log({{1.00, {0.0, 10.0}}, {1.01, {1.0, 10.0}}, {1.02, {3.0, 9.0}}, {2.00, {5.0, 5.0}}});
+  auto s = sample_encoders(log, 1.004, 0.05, EncoderSync::linear);
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->interpolated);
+  EXPECT_NEAR(s->values[0], 0.4, 1e-9);
+  EXPECT_NEAR(s->values[1], 10.0, 1e-9);
+  ASSERT_EQ(s->rate.size(), 2u);
+  EXPECT_NEAR(s->rate[0], 100.0, 1e-6) << "1 degree in 10 ms";
+  EXPECT_NEAR(s->rate[1], 0.0, 1e-9);
+
+  s = sample_encoders(log, 1.004, 0.05, EncoderSync::nearest);
+  ASSERT_TRUE(s);
+  EXPECT_FALSE(s->interpolated);
+  EXPECT_EQ(s->values, (std::vector<double>{0.0, 10.0}));
+  EXPECT_NEAR(s->rate[0], 100.0, 1e-6) << "the speed is known either way";
+  EXPECT_EQ(sample_encoders(log, 1.007, 0.05, EncoderSync::nearest)->values,
+            (std::vector<double>{1.0, 10.0}));
+
+  s = sample_encoders(log, 1.01, 0.05, EncoderSync::linear);  // on a reading
+  EXPECT_NEAR(s->values[0], 1.0, 1e-12);
+  EXPECT_NEAR(s->rate[0], 200.0, 1e-6) << "the interval that starts at the reading";
+
+  // 1.03: the reading after (2.00) is beyond the tolerance: the one before, and the speed from the
+  // two before (a live port's newest frame has no reading after it yet).
+  s = sample_encoders(log, 1.03, 0.05, EncoderSync::linear);
+  ASSERT_TRUE(s);
+  EXPECT_FALSE(s->interpolated);
+  EXPECT_EQ(s->values, (std::vector<double>{3.0, 9.0}));
+  ASSERT_EQ(s->rate.size(), 2u);
+  EXPECT_NEAR(s->rate[1], -100.0, 1e-6);
+  s = sample_encoders(log, 1.03, 0.015, EncoderSync::linear);
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->rate.empty()) << "one reading within 15 ms: the speed is unknown";
+  EXPECT_EQ(log.around(1.01, 2).size(), 4u);
+  EXPECT_EQ(log.around(1.01, 2).front().timestamp, 1.00);
+  EXPECT_EQ(log.around(0.5, 2).size(), 2u);
+  EXPECT_FALSE(sample_encoders(log, 1.5, 0.05, EncoderSync::linear)) << "no reading within 50 ms";
+  s = sample_encoders(log, 0.99, 0.05, EncoderSync::linear);
+  EXPECT_EQ(s->values, (std::vector<double>{0.0, 10.0})) << "before the first reading";
+  EXPECT_NEAR(s->rate[0], 100.0, 1e-6) << "the two after it";
+  EXPECT_EQ(icv::hw::parse_encoder_sync("linear"), EncoderSync::linear);
+  EXPECT_THROW(icv::hw::parse_encoder_sync("cubic"), std::invalid_argument);
 }
 
 TEST(EncoderLog, NestedListsAndOneTimeColumn) {

@@ -314,6 +314,19 @@ TEST(YarpEncoders, LiveReadingsArePairedByTheNearestEnvelopeTime) {
   EXPECT_EQ(p->values, rows[12]);
   EXPECT_EQ(history->nearest(t0 + 0.5, 0.02), nullptr);
   EXPECT_EQ(history->reading_near(t0 - 0.001, 0.02)->values, rows[0]);
+  // The readings either side, and the linear sync between them.
+  const auto b = history->around(t0 + 0.073, 2);
+  ASSERT_EQ(b.size(), 4u);
+  EXPECT_EQ(b[1].values, rows[7]);
+  EXPECT_EQ(b[2].values, rows[8]);
+  EXPECT_EQ(history->around(t0 + 0.5, 2).size(), 2u) << "the last two, none after";
+  EXPECT_EQ(history->around(t0 - 0.5, 2).front().values, rows[0]);
+  const auto mid = icv::hw::sample_encoders(*history, t0 + 0.075, 0.02, icv::hw::EncoderSync::linear);
+  ASSERT_TRUE(mid && mid->interpolated);
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_NEAR(mid->values[k], (rows[7][k] + rows[8][k]) / 2,
+                1e-3 * std::abs(rows[8][k] - rows[7][k]) + 1e-9);
+  }
   EXPECT_EQ(reader->latest()->values, rows[19]);
   EXPECT_EQ(ns.port_of("/icv/icub/head/state:i") > 0, true);
 }

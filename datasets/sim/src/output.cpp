@@ -242,6 +242,9 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
   summary.frames = sim.frames();
   summary.frames_seen.assign(scene.objects.size(), 0);
   std::string csv = teacher_header();
+  // Before any rendering: teacher mode refuses a rate.
+  const auto encoder_stream = options.encoder_rate_hz ? sim.encoder_stream(*options.encoder_rate_hz)
+                                                      : std::vector<Simulator::EncoderSample>{};
   {
     using Writer = hw::DataDumperWriter;
     Writer left(dir / "left", Writer::Type::Image, "/icub/cam/left");
@@ -302,8 +305,10 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
                        const FrameTruth& t = p->sim.truth;
                        left.write_image(t.frame, t.stamp, t.stamp + 0.001, p->sim.eyes[0].image);
                        right.write_image(t.frame, t.stamp, t.stamp + 0.001, p->sim.eyes[1].image);
-                       head.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.head, 6));
-                       torso.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.torso, 3));
+                       if (!options.encoder_rate_hz) {
+                         head.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.head, 6));
+                         torso.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.torso, 3));
+                       }
                        for (std::size_t k = 0; k < scene.objects.size(); ++k) {
                          for (int e = 0; e < 2; ++e) {
                            const auto& bytes = p->masks[k][static_cast<std::size_t>(e)];
@@ -328,6 +333,14 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
                      }
                    }));
     if (failure) std::rethrow_exception(failure);
+    if (options.encoder_rate_hz) {
+      int seq = 0;
+      for (const auto& r : encoder_stream) {
+        head.write_bottle(seq, r.stamp, r.stamp + 0.001, bottle(r.reported.head, 6));
+        torso.write_bottle(seq, r.stamp, r.stamp + 0.001, bottle(r.reported.torso, 3));
+        ++seq;
+      }
+    }
     truth.close();
     if (!truth) throw std::runtime_error("cannot write " + (dir / "truth.jsonl").string());
     for (Writer* w : {&left, &right, &head, &torso}) w->close();
@@ -338,6 +351,7 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
   std::ofstream(dir / "icubEyes.ini", std::ios::binary) << icub_eyes_ini(scene.cameras);
   json scene_json = scene_to_json(scene);
   scene_json["run"] = {{"seed", sim.seed()}, {"frames", sim.frames()}};
+  if (options.encoder_rate_hz) scene_json["run"]["encoder_rate_hz"] = *options.encoder_rate_hz;
   if (const auto& teacher = sim.teacher()) {
     scene_json["run"]["teacher"] = {
         {"object", scene.objects[static_cast<std::size_t>(sim.teacher_object())].name},

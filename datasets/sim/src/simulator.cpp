@@ -77,6 +77,33 @@ Simulator::Simulator(Scene scene, int frames, std::uint64_t seed, std::optional<
 
 double Simulator::stamp(int frame) const { return recorded_value(scene_.start_time + frame / scene_.fps); }
 
+std::vector<Simulator::EncoderSample> Simulator::encoder_stream(double rate_hz) const {
+  if (teacher_)
+    throw cgpip::InputError("--encoder-rate: not in teacher mode (its poses jump between frames)");
+  if (!(rate_hz > 0)) throw cgpip::InputError("--encoder-rate: expected a positive rate in Hz");
+  std::vector<EncoderSample> out;
+  const double duration = frames_ / scene_.fps;
+  // The motion one frame on, for the readings after the last frame (the keys drawn so far are
+  // the same: frames 0..frames_-1 are those rendered).
+  const std::vector<Joints> joints = plan_motion(scene_.motion, scene_.head_version, frames_ + 1, seed_);
+  // Noise of its own: readings are not frames.
+  const std::uint64_t noise_seed = hash_combine(seed_, 0x72617465ULL);  // "rate"
+  for (int k = 0;; ++k) {
+    const double t = (k + 0.5) / rate_hz;  // seconds after frame 0
+    if (t >= duration) break;
+    const double at = std::min(t * scene_.fps, static_cast<double>(frames_));
+    const auto a = static_cast<std::size_t>(std::floor(at));
+    const std::size_t b = std::min(a + 1, joints.size() - 1);
+    const double w = at - static_cast<double>(a);
+    Joints j;
+    for (int i = 0; i < 6; ++i) j.head[i] = joints[a].head[i] + (joints[b].head[i] - joints[a].head[i]) * w;
+    for (int i = 0; i < 3; ++i)
+      j.torso[i] = joints[a].torso[i] + (joints[b].torso[i] - joints[a].torso[i]) * w;
+    out.push_back({recorded_value(scene_.start_time + t), reported_joints(j, scene_.noise, noise_seed, k)});
+  }
+  return out;
+}
+
 std::vector<Solid> Simulator::solids(int frame) const {
   std::vector<Solid> out;
   const auto& centres = centres_[static_cast<std::size_t>(frame)];

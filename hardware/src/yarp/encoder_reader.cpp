@@ -106,26 +106,32 @@ void EncoderReader::on_message(const Payload& message, const std::string& from) 
 }
 
 std::optional<EncoderReading> EncoderReader::reading_near(double timestamp, double tolerance) const {
+  std::vector<EncoderReading> near = around(timestamp, 1);
+  if (near.empty()) return std::nullopt;
+  // The nearest; on a tie, the earlier.
+  std::size_t best = 0;
+  if (near.size() == 2 && near[1].timestamp - timestamp < timestamp - near[0].timestamp) best = 1;
+  if (std::abs(near[best].timestamp - timestamp) > tolerance) return std::nullopt;
+  return std::move(near[best]);
+}
+
+std::vector<EncoderReading> EncoderReader::around(double timestamp, std::size_t each_side) const {
   std::lock_guard lock(mutex_);
-  if (count_ == 0) return std::nullopt;
   const std::size_t capacity = ring_.size();
   const auto at = [&](std::size_t i) -> const EncoderReading& { return ring_[(start_ + i) % capacity]; };
-  std::size_t lo = 0, hi = count_;  // first reading at or after `timestamp`
+  std::size_t lo = 0, hi = count_;  // first reading after `timestamp`
   while (lo < hi) {
     const std::size_t mid = lo + (hi - lo) / 2;
-    if (at(mid).timestamp < timestamp) {
+    if (at(mid).timestamp <= timestamp) {
       lo = mid + 1;
     } else {
       hi = mid;
     }
   }
-  const EncoderReading* best = lo < count_ ? &at(lo) : nullptr;
-  if (lo > 0) {
-    const EncoderReading* before = &at(lo - 1);
-    if (!best || timestamp - before->timestamp <= best->timestamp - timestamp) best = before;
-  }
-  if (std::abs(best->timestamp - timestamp) > tolerance) return std::nullopt;
-  return *best;
+  std::vector<EncoderReading> out;
+  const std::size_t from = lo - std::min(lo, each_side), to = lo + std::min(count_ - lo, each_side);
+  for (std::size_t i = from; i < to; ++i) out.push_back(at(i));
+  return out;
 }
 
 const EncoderReading* EncoderReader::nearest(double timestamp, double tolerance) const {

@@ -9,6 +9,7 @@
 #include <icv/hw/encoders.hpp>
 #include <icv/localisation/localiser.hpp>
 #include <icv/pipeline.hpp>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,17 +25,26 @@ struct LocalisationConfig {
   std::shared_ptr<const hw::EncoderHistory> head;
   std::shared_ptr<const hw::EncoderHistory> torso;
   double encoder_tolerance = 0.05;  // seconds between a frame and its encoder reading
+  // Interpolate the readings either side of the frame's time (linear) or take the nearest one.
+  hw::EncoderSync encoder_sync = hw::EncoderSync::linear;
+  // Frames taken while a joint turns faster than this (deg/s), or when the speed is unknown, get no
+  // position: images and encoders are not sampled at the same instant, and the pose of a moving
+  // head is uncertain.
+  double max_joint_speed = std::numeric_limits<double>::infinity();
   std::vector<std::string> filter_names;
 };
 
-// The robot's joints at a moment: the head's and torso's readings nearest `timestamp` (the torso all
-// zero when there is no torso history).
+// The robot's joints at a moment, from the head's and torso's readings around `timestamp` (the
+// torso all zero when there is no torso history).
 struct Joints {
   std::vector<double> head;   // 6 values, degrees
   std::vector<double> torso;  // 3 values, degrees
+  // The fastest joint's speed, deg/s (hw::EncoderSample::rate); absent when a history has fewer
+  // than two readings within the tolerance.
+  std::optional<double> speed_dps;
 };
-// The joints at `timestamp`, or why there are none ("no head encoder reading within 0.050 s of the
-// frame").
+// The joints at `timestamp` (config.encoder_sync), or why there are none ("no head encoder reading
+// within 0.050 s of the frame").
 std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double timestamp);
 // Throws cgpip::InputError ("--encoders: ...") when there is no head history or a history's width
 // does not fit the iCub's chains.
@@ -48,8 +58,9 @@ LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersio
 
 // Writes FrameData::extra["localisation"][NAME] for every filter:
 //   {"x", "y", "z"} (root frame, metres), "frame": "root", "residual_m" (distance between the two rays),
-//   "left_px", "right_px"; or {"position": null, "reason": "..."} when there is no position to give (a blob
-//   missing in one eye, no encoder reading near the frame, rays that do not meet in front).
+//   "left_px", "right_px", "joint_speed_dps" (when known); or {"position": null, "reason": "..."} when there
+//   is no position to give (a blob missing in one eye, no encoder reading near the frame, a joint
+//   faster than config.max_joint_speed, rays that do not meet in front).
 // Throws cgpip::InputError at construction when the encoder logs do not fit the chains.
 // `cameras` at their own resolution: they are scaled to each frame's.
 std::unique_ptr<Stage> make_localisation_stage(geometry::StereoCalibration cameras,

@@ -9,7 +9,7 @@
 namespace icv {
 namespace {
 
-std::string seconds_text(double s) {
+std::string decimal3(double s) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.3f", s);
   return buffer;
@@ -43,14 +43,27 @@ LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersio
 
 std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double timestamp) {
   const auto within = " s of the frame";
-  if (!config.head) return std::string("no head encoder recording");
-  const hw::EncoderReading* head = config.head->nearest(timestamp, config.encoder_tolerance);
-  if (!head) return "no head encoder reading within " + seconds_text(config.encoder_tolerance) + within;
-  Joints joints{head->values, std::vector<double>(3, 0.0)};
+  if (!config.head) return std::string("no head encoder reading");
+  const auto head =
+      hw::sample_encoders(*config.head, timestamp, config.encoder_tolerance, config.encoder_sync);
+  if (!head) return "no head encoder reading within " + decimal3(config.encoder_tolerance) + within;
+  Joints joints{head->values, std::vector<double>(3, 0.0), std::nullopt};
+  const auto fastest = [](const std::vector<double>& rate) {
+    double m = 0;
+    for (double r : rate) m = std::max(m, std::abs(r));
+    return m;
+  };
+  if (!head->rate.empty()) joints.speed_dps = fastest(head->rate);
   if (config.torso) {
-    const hw::EncoderReading* torso = config.torso->nearest(timestamp, config.encoder_tolerance);
-    if (!torso) return "no torso encoder reading within " + seconds_text(config.encoder_tolerance) + within;
+    const auto torso =
+        hw::sample_encoders(*config.torso, timestamp, config.encoder_tolerance, config.encoder_sync);
+    if (!torso) return "no torso encoder reading within " + decimal3(config.encoder_tolerance) + within;
     joints.torso = torso->values;
+    if (torso->rate.empty()) {
+      joints.speed_dps.reset();
+    } else if (joints.speed_dps) {
+      joints.speed_dps = std::max(*joints.speed_dps, fastest(torso->rate));
+    }
   }
   return joints;
 }
@@ -78,10 +91,20 @@ class LocalisationStage : public Stage {
         no_position(*reason);
       } else {
         const auto& j = std::get<Joints>(joints);
-        const Pose pose{j.head, j.torso, frame.eyes[0].frame.image.size()};
-        const auto locator = at_pose(pose);
-        for (std::size_t f = 0; f < config_.filter_names.size(); ++f) {
-          out[config_.filter_names[f]] = locate(*locator, frame, f);
+        const bool limited = std::isfinite(config_.max_joint_speed);
+        if (limited && !j.speed_dps) {
+          no_position("the joints' speed is unknown (fewer than two encoder readings within " +
+                      decimal3(config_.encoder_tolerance) + " s of the frame) and --max-joint-speed is set");
+        } else if (limited && *j.speed_dps > config_.max_joint_speed) {
+          no_position("a joint turns at " + decimal3(*j.speed_dps) + " deg/s, over --max-joint-speed " +
+                      decimal3(config_.max_joint_speed));
+        } else {
+          const Pose pose{j.head, j.torso, frame.eyes[0].frame.image.size()};
+          const auto locator = at_pose(pose);
+          for (std::size_t f = 0; f < config_.filter_names.size(); ++f) {
+            nlohmann::json& entry = out[config_.filter_names[f]] = locate(*locator, frame, f);
+            if (j.speed_dps && entry.contains("x")) entry["joint_speed_dps"] = *j.speed_dps;
+          }
         }
       }
     }

@@ -56,14 +56,18 @@ struct RedBall : icv::icFilter {
 struct Localised {
   int frames = 0;
   std::vector<double> errors;            // metres, frames where the ball is whole in both eyes
+  std::vector<int> scored;               // the frames of `errors`
+  std::vector<double> speeds;            // deg/s, the fastest joint's, of those frames
+  std::vector<std::string> reasons;      // of the whole-ball frames without a position
   std::vector<double> centroid_offsets;  // px, the filter's blob vs the exact mask
 };
 
 // Simulates `frames` frames with `extra` flags, runs icv-run --localiser geometric on them, and
 // compares with truth.jsonl.
 Localised simulate_and_localise(const TempDir& dir, const std::string& name, const std::string& extra,
-                                int frames) {
-  std::ofstream(dir / "scene.json") << kScene;
+                                int frames, const std::string& run_extra = "",
+                                const std::string& scene = kScene) {
+  std::ofstream(dir / "scene.json") << scene;
   std::ofstream(dir / "RedBall.cpp") << kRedBallCpp;
   const std::string rec = dir / name;
   auto r = run_tool("icv-sim",
@@ -76,7 +80,7 @@ Localised simulate_and_localise(const TempDir& dir, const std::string& name, con
                    " --left datadumper:" + q(rec + "/left") + " --right datadumper:" + q(rec + "/right") +
                    " --localiser geometric --head-version 2 --calibration " + q(rec + "/icubEyes.ini") +
                    " --encoders datadumper:" + q(rec + "/head") + ",datadumper:" + q(rec + "/torso") +
-                   " --detections - --quiet",
+                   " --detections - --quiet " + run_extra,
                dir);
   EXPECT_EQ(r.status, 0) << r.err;
   const auto lines = json_lines(r.out);
@@ -95,12 +99,16 @@ Localised simulate_and_localise(const TempDir& dir, const std::string& name, con
         !ball["left"]["truncated"].get<bool>() && !ball["right"]["truncated"].get<bool>() &&
         ball["left"]["occluded"].get<double>() == 0 && ball["right"]["occluded"].get<double>() == 0;
     if (!whole) continue;
-    EXPECT_TRUE(loc.contains("x")) << "frame " << f << ": " << loc.dump();
-    if (!loc.contains("x")) continue;
+    if (!loc.contains("x")) {
+      out.reasons.push_back(loc.value("reason", ""));
+      continue;
+    }
+    if (loc.contains("joint_speed_dps")) out.speeds.push_back(loc["joint_speed_dps"].get<double>());
     const double dx = loc["x"].get<double>() - ball["centre"][0].get<double>();
     const double dy = loc["y"].get<double>() - ball["centre"][1].get<double>();
     const double dz = loc["z"].get<double>() - ball["centre"][2].get<double>();
     out.errors.push_back(std::sqrt(dx * dx + dy * dy + dz * dz));
+    out.scored.push_back(static_cast<int>(f));
     for (int e = 0; e < 2; ++e) {
       const char* eye = e == 0 ? "left" : "right";
       const auto& px = loc[e == 0 ? "left_px" : "right_px"];
@@ -116,6 +124,7 @@ TEST(IcvSimTool, IcvRunLocalisesTheSimulatedBallWithin2cmOfTheTruth) {
   TempDir dir;
   const Localised l = simulate_and_localise(dir, "rec", "--pixel-noise 2", 12);
   EXPECT_EQ(l.frames, 12);
+  EXPECT_TRUE(l.reasons.empty()) << l.reasons.front();
   ASSERT_GE(l.errors.size(), 6u) << "the ball is in view in most frames";
   for (double e : l.errors) EXPECT_LT(e, 0.01);  // the brief asks for 2 cm; it is about 2 mm
   for (double o : l.centroid_offsets) EXPECT_LT(o, 0.5) << "the colour filter finds the exact mask's blob";
@@ -130,6 +139,48 @@ TEST(IcvSimTool, AVergenceEncoderOffsetMovesThePositionByCentimetres) {
   // About 3 cm a degree at 35 cm, more at the ball's 45-55 cm (icub-facts.md).
   EXPECT_GT(mean, 0.03);
   EXPECT_LT(mean, 0.15);
+}
+
+double mean_of(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
+// Encoders at 20 Hz between 30 Hz frames while the head moves: the nearest reading is up to 25 ms
+// off the frame; interpolating between the readings either side gives the frame's pose.
+TEST(IcvSimTool, EncodersBetweenFramesAreInterpolatedToTheFramesTime) {
+  TempDir dir;
+  // One sweep from a pose to the next over the 12 frames (0.4 s): the joints move linearly.
+  std::string smooth = kScene;
+  smooth.replace(smooth.find("\"motion\": {"), 11, "\"motion\": {\"keyframe_every\": 12, ");
+  const Localised linear = simulate_and_localise(dir, "rec", "--encoder-rate 20", 12, "", smooth);
+  const Localised nearest =
+      simulate_and_localise(dir, "rec2", "--encoder-rate 20", 12, "--encoder-sync nearest", smooth);
+  ASSERT_GE(linear.errors.size(), 6u);
+  ASSERT_EQ(linear.scored, nearest.scored);
+  EXPECT_TRUE(linear.reasons.empty() && nearest.reasons.empty());
+  // Frame 0 has readings on one side only (the first is 25 ms after it, the second beyond the
+  // 50 ms tolerance): both take that reading. Every other frame lies between two readings.
+  std::vector<double> between_linear, between_nearest;
+  for (std::size_t i = 0; i < linear.errors.size(); ++i) {
+    if (linear.scored[i] == 0) continue;
+    between_linear.push_back(linear.errors[i]);
+    between_nearest.push_back(nearest.errors[i]);
+    EXPECT_LT(linear.errors[i], 0.005) << "frame " << linear.scored[i];
+  }
+  ASSERT_GE(between_linear.size(), 6u);
+  EXPECT_LT(mean_of(between_linear) * 2, mean_of(between_nearest)) << "nearest: the pose of another instant";
+  // Every position says how fast the joints turn, but frame 0's (one reading within the tolerance).
+  EXPECT_GE(linear.speeds.size(), between_linear.size());
+  for (double s : linear.speeds) EXPECT_GT(s, 0.1) << "the head moves in every frame";
+
+  // A joint-speed limit below the head's speed: no position, and the reason says why.
+  const Localised gated =
+      simulate_and_localise(dir, "rec3", "--encoder-rate 20", 12, "--max-joint-speed 0.05", smooth);
+  EXPECT_TRUE(gated.errors.empty());
+  ASSERT_EQ(gated.reasons.size(), linear.errors.size());
+  EXPECT_NE(gated.reasons.front().find("--max-joint-speed"), std::string::npos) << gated.reasons.front();
 }
 
 TEST(IcvSimTool, TeacherRowsTrainIcvLearnLocAsTheyAre) {

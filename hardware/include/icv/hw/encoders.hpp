@@ -29,8 +29,33 @@ class EncoderHistory {
   virtual const EncoderReading* nearest(double timestamp, double tolerance) const = 0;
   // The same as a copy, valid for ever.
   virtual std::optional<EncoderReading> reading_near(double timestamp, double tolerance) const = 0;
+  // The readings around `timestamp`, in time order: up to `each_side` at or before it, then up to
+  // `each_side` after it (fewer at the ends of the history).
+  virtual std::vector<EncoderReading> around(double timestamp, std::size_t each_side) const = 0;
   virtual std::size_t width() const = 0;  // values a reading
 };
+
+// How a frame's joints come from the readings around its time. The iCub's state ports send at
+// 100 Hz and its cameras at 30 Hz, so the nearest reading can be 5 ms off the frame: a few tenths
+// of a degree while the head turns. Interpolating between the readings either side removes that.
+enum class EncoderSync { nearest, linear };
+const char* to_string(EncoderSync sync);
+// "nearest" or "linear"; throws std::invalid_argument otherwise.
+EncoderSync parse_encoder_sync(const std::string& name);
+
+struct EncoderSample {
+  std::vector<double> values;  // at the asked time
+  // Change per second of each value, from the readings either side when both lie within the
+  // tolerance, else from the two nearest on one side (a live port's newest frame may have no reading
+  // after it yet); empty when fewer than two readings lie within it.
+  std::vector<double> rate;
+  bool interpolated = false;  // values lie between two readings (false: the nearest reading's)
+};
+// The values at `timestamp`: with `linear`, interpolated between the readings either side when both
+// lie within `tolerance`; otherwise (or with `nearest`) the nearest reading within `tolerance`.
+// nullopt when no reading lies within it.
+std::optional<EncoderSample> sample_encoders(const EncoderHistory& history, double timestamp,
+                                             double tolerance, EncoderSync sync);
 
 class EncoderLog : public EncoderHistory {
  public:
@@ -45,6 +70,7 @@ class EncoderLog : public EncoderHistory {
     const EncoderReading* r = nearest(timestamp, tolerance);
     return r ? std::optional<EncoderReading>(*r) : std::nullopt;
   }
+  std::vector<EncoderReading> around(double timestamp, std::size_t each_side) const override;
   std::size_t size() const { return readings_.size(); }
   std::size_t width() const override { return readings_.empty() ? 0 : readings_.front().values.size(); }
 

@@ -23,6 +23,9 @@ struct OutputOptions {
   // pushed outwards by perspective, up to a pixel) or the projection of the object's centre.
   enum class Centres { centroid, projected } teacher_centres = Centres::centroid;
   std::function<void(int done, int total)> progress;  // after each frame, in order; may be empty
+  // Encoder recordings at this rate, between the frames (Simulator::encoder_stream); absent: one
+  // reading at each frame's instant.
+  std::optional<double> encoder_rate_hz;
 };
 
 // Throws cgpip::InputError naming the flag unless the outputs can be written: --out must not

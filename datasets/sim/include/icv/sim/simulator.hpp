@@ -85,6 +85,16 @@ class Simulator {
   // The truth of a frame without rendering its images (masks: shade = false).
   SimFrame render(int frame, bool shade = true) const;
 
+  // Encoder readings at `rate_hz`, independent of the frames as a robot's state ports are: the
+  // first half a period after frame 0, the last before the recording ends; the joints at each
+  // reading's instant (the motion between frames is linear), as reported (offsets, noise).
+  // Throws cgpip::InputError in teacher mode, whose poses jump from frame to frame.
+  struct EncoderSample {
+    double stamp = 0.0;
+    Joints reported;
+  };
+  std::vector<EncoderSample> encoder_stream(double rate_hz) const;
+
  private:
   std::vector<Solid> solids(int frame) const;
   FrameTruth pose_truth(int frame) const;

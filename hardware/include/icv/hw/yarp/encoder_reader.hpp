@@ -31,6 +31,7 @@ class EncoderReader final : public EncoderHistory {
   ~EncoderReader() override;
 
   std::optional<EncoderReading> reading_near(double timestamp, double tolerance) const override;
+  std::vector<EncoderReading> around(double timestamp, std::size_t each_side) const override;
   // A copy kept for the calling thread (see EncoderHistory::nearest).
   const EncoderReading* nearest(double timestamp, double tolerance) const override;
   // Values a reading: those of the first one (later readings of another width are rejected);
