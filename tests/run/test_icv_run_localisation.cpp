@@ -141,6 +141,9 @@ TEST(IcvRunLocalisation, BadLocaliserInputIsOneLineAndExitStatus2) {
       {base + " --encoders datadumper:" + q(dir / "five"), "6 joints"},
       {base + " --encoders datadumper:" + q(dir / "left"), "--encoders"},
       {base + " --encoders datadumper:" + q(dir / "nosuch"), "nosuch"},
+      {base + " --encoders datadumper:" + q(dir / "head") + " --encoder-sync cubic",
+       "--encoder-sync 'cubic'"},
+      {base + " --encoders datadumper:" + q(dir / "head") + " --max-joint-speed -1", "--max-joint-speed"},
       {localise_args(dir).replace(localise_args(dir).find(q(dir / "icubEyes.ini")),
                                   q(dir / "icubEyes.ini").size(), q(dir / "nocams.ini")) +
            " --encoders datadumper:" + q(dir / "head"),

@@ -71,6 +71,39 @@ TEST(SimOutput, TheSameSeedGivesTheSameBytesOnAnyNumberOfThreads) {
   EXPECT_NE(one.at("left/00000000.ppm"), other.at("left/00000000.ppm"));
 }
 
+// --encoder-rate: readings on their own clock, with the joints of their instant (the motion is
+// linear between frames): at 60 Hz and 30 frames/s, reading k lies at frame (k + 0.5) / 2.
+TEST(SimOutput, EncoderReadingsBetweenFramesCarryTheJointsOfTheirInstant) {
+  TempDir dir;
+  sim::Scene scene = sim::random_scene(2, 4);  // no encoder noise or offsets
+  const sim::Simulator s(scene, 6, 3);
+  const auto stream = s.encoder_stream(60.0);
+  ASSERT_EQ(stream.size(), 12u) << "0.2 s at 60 Hz, the first half a period after frame 0";
+  EXPECT_NEAR(stream[0].stamp - s.stamp(0), 1.0 / 120, 1e-6);
+  for (std::size_t k = 0; k < 10; ++k) {  // those before the last frame
+    const double at = (static_cast<double>(k) + 0.5) / 2;
+    const int frame = static_cast<int>(at);
+    const double w = at - frame;
+    const auto a = s.render(frame, false).truth.joints, b = s.render(frame + 1, false).truth.joints;
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_NEAR(stream[k].reported.head[j], a.head[j] + (b.head[j] - a.head[j]) * w, 2e-6)
+          << "reading " << k << ", head joint " << j;
+    }
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(stream[k].reported.torso[j], a.torso[j] + (b.torso[j] - a.torso[j]) * w, 2e-6);
+  }
+  sim::OutputOptions o;
+  o.out = dir / "rec";
+  o.encoder_rate_hz = 60.0;
+  sim::write_output(s, o);
+  const auto head = icv::hw::EncoderLog::read(o.out / "head");
+  EXPECT_EQ(head.size(), 12u);
+  EXPECT_EQ(icv::hw::EncoderLog::read(o.out / "torso").size(), 12u);
+  EXPECT_EQ(truth_lines(o.out).size(), 6u);
+  const sim::Simulator teacher(scene, 6, 3, sim::TeacherOptions{});
+  EXPECT_THROW(teacher.encoder_stream(60.0), cgpip::InputError);
+}
+
 TEST(SimOutput, TheRecordingReadsBackThroughTheHardwareLayer) {
   TempDir dir;
   const int frames = 7;

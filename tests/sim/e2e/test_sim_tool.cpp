@@ -273,6 +273,8 @@ TEST(IcvSimTool, BadInputIsOneLineExitStatus2AndNothingWritten) {
       {"--objects 2 --calibration " + q(dir / "nocams.ini") + out, "nocams.ini"},
       {"--objects 2 --head-version 3" + out, "--head-version"},
       {"--objects 2 --antialias 5" + out, "--antialias"},
+      {"--objects 2 --encoder-rate 0" + out, "--encoder-rate"},
+      {"--objects 2 --teacher " + q(dir / "rows.csv") + " --encoder-rate 100" + out, "not in teacher mode"},
       {"--objects 2", "--out"},
   };
   for (const auto& [args, expected] : cases) {
