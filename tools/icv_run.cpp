@@ -57,6 +57,7 @@ struct Flags {
   int head_version = 2;
   double encoder_tolerance = 0.05;
   std::string encoder_sync = "linear";
+  double camera_latency = 0.0;
   double max_joint_speed = std::numeric_limits<double>::infinity();
   std::string world;
   std::vector<std::string> world_ports;
@@ -125,6 +126,11 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--encoder-sync", f.encoder_sync,
                  "A frame's joints: linear (interpolated between the readings either side of its time) or "
                  "nearest (the nearest reading)")
+      ->capture_default_str();
+  app.add_option("--camera-latency", f.camera_latency,
+                 "Seconds by which the cameras' stamps are later than the instant the images were taken; "
+                 "the joints are looked up that much earlier")
+      ->check(CLI::Range(-1.0, 1.0))
       ->capture_default_str();
   app.add_option("--max-joint-speed", f.max_joint_speed,
                  "No position for frames taken while a joint turns faster than this, deg/s, or at an "
@@ -227,6 +233,7 @@ icv::LocalisationConfig encoder_config(const Flags& f) {
     throw cgpip::InputError(std::string("--encoder-sync ") + e.what());
   }
   config.max_joint_speed = f.max_joint_speed;
+  config.camera_latency = f.camera_latency;
   return config;
 }
 

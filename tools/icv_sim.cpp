@@ -30,7 +30,7 @@ struct Flags {
   int objects = 0, frames = 30, head_version = 0, antialias = 0, poses_per_target = 10, threads = 0;
   unsigned long long seed = 1;
   std::optional<double> fps, pixel_noise, encoder_noise, vergence_offset, encoder_rate;
-  double teacher_noise = 0.0;
+  double teacher_noise = 0.0, camera_latency = 0.0;
   bool json = false, quiet = false;
 };
 
@@ -116,6 +116,11 @@ int main(int argc, char** argv) {
                  "Encoder readings at this rate, Hz, between the frames as the iCub's state ports send "
                  "them (e.g. 100; default: one at each frame)")
       ->check(CLI::Range(0.1, 10000.0));
+  app.add_option("--camera-latency", f.camera_latency,
+                 "The images' stamps are this many seconds later than the instant they show (the encoders "
+                 "and truth.jsonl keep the true instants)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--vergence-offset", f.vergence_offset, "Reported vergence = true + this (degrees)")
       ->check(CLI::Range(-90.0, 90.0));
   app.add_option("--head-offsets", f.head_offsets,
@@ -157,6 +162,7 @@ int main(int argc, char** argv) {
     if (teaching) output.teacher_csv = fs::path(f.teacher);
     output.teacher_noise_px = f.teacher_noise;
     output.encoder_rate_hz = f.encoder_rate;
+    output.camera_latency_s = f.camera_latency;
     if (teaching && f.encoder_rate)
       throw cgpip::InputError("--encoder-rate: not in teacher mode (its poses jump between frames)");
     if (f.teacher_centres == "projected") output.teacher_centres = sim::OutputOptions::Centres::projected;

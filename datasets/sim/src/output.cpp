@@ -303,8 +303,9 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
                      if (failed) return;
                      try {
                        const FrameTruth& t = p->sim.truth;
-                       left.write_image(t.frame, t.stamp, t.stamp + 0.001, p->sim.eyes[0].image);
-                       right.write_image(t.frame, t.stamp, t.stamp + 0.001, p->sim.eyes[1].image);
+                       const double shown = t.stamp + options.camera_latency_s;
+                       left.write_image(t.frame, shown, shown + 0.001, p->sim.eyes[0].image);
+                       right.write_image(t.frame, shown, shown + 0.001, p->sim.eyes[1].image);
                        if (!options.encoder_rate_hz) {
                          head.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.head, 6));
                          torso.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.torso, 3));
@@ -346,12 +347,14 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
     for (Writer* w : {&left, &right, &head, &torso}) w->close();
   }
   const double last = sim.stamp(sim.frames() - 1) + 1.0 / scene.fps;
-  for (const char* folder : {"left", "right", "head", "torso"})
-    restamp_info_log(dir / folder, sim.stamp(0), last);
+  for (const char* folder : {"left", "right"})
+    restamp_info_log(dir / folder, sim.stamp(0), last + options.camera_latency_s);
+  for (const char* folder : {"head", "torso"}) restamp_info_log(dir / folder, sim.stamp(0), last);
   std::ofstream(dir / "icubEyes.ini", std::ios::binary) << icub_eyes_ini(scene.cameras);
   json scene_json = scene_to_json(scene);
   scene_json["run"] = {{"seed", sim.seed()}, {"frames", sim.frames()}};
   if (options.encoder_rate_hz) scene_json["run"]["encoder_rate_hz"] = *options.encoder_rate_hz;
+  if (options.camera_latency_s != 0) scene_json["run"]["camera_latency_s"] = options.camera_latency_s;
   if (const auto& teacher = sim.teacher()) {
     scene_json["run"]["teacher"] = {
         {"object", scene.objects[static_cast<std::size_t>(sim.teacher_object())].name},

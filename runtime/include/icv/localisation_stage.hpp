@@ -25,6 +25,9 @@ struct LocalisationConfig {
   std::shared_ptr<const hw::EncoderHistory> head;
   std::shared_ptr<const hw::EncoderHistory> torso;
   double encoder_tolerance = 0.05;  // seconds between a frame and its encoder reading
+  // Seconds by which a frame's stamp is later than the instant its image was taken (exposure,
+  // readout, grabbing); the joints are those of the stamp minus this.
+  double camera_latency = 0.0;
   // Interpolate the readings either side of the frame's time (linear) or take the nearest one.
   hw::EncoderSync encoder_sync = hw::EncoderSync::linear;
   // Frames taken while a joint turns faster than this (deg/s), or when the speed is unknown, get no
@@ -43,8 +46,9 @@ struct Joints {
   // than two readings within the tolerance.
   std::optional<double> speed_dps;
 };
-// The joints at `timestamp` (config.encoder_sync), or why there are none ("no head encoder reading
-// within 0.050 s of the frame").
+// The joints when the frame stamped `timestamp` was taken (config.camera_latency before it, by
+// config.encoder_sync), or why there are none ("no head encoder reading within 0.050 s of the
+// frame").
 std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double timestamp);
 // Throws cgpip::InputError ("--encoders: ...") when there is no head history or a history's width
 // does not fit the iCub's chains.

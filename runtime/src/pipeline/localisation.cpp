@@ -41,7 +41,8 @@ LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersio
   return config;
 }
 
-std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double timestamp) {
+std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double frame_stamp) {
+  const double timestamp = frame_stamp - config.camera_latency;
   const auto within = " s of the frame";
   if (!config.head) return std::string("no head encoder reading");
   const auto head =

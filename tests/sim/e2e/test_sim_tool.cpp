@@ -183,6 +183,27 @@ TEST(IcvSimTool, EncodersBetweenFramesAreInterpolatedToTheFramesTime) {
   EXPECT_NE(gated.reasons.front().find("--max-joint-speed"), std::string::npos) << gated.reasons.front();
 }
 
+// Images stamped 30 ms after the instant they show (exposure, readout): looked up at the stamp,
+// the joints are those of 30 ms later; --camera-latency looks them up at the image's instant.
+TEST(IcvSimTool, ACameraLatencyIsTakenOffTheFrameStampBeforeTheJointsAreLookedUp) {
+  TempDir dir;
+  std::string smooth = kScene;
+  smooth.replace(smooth.find("\"motion\": {"), 11, "\"motion\": {\"keyframe_every\": 12, ");
+  const std::string sim = "--encoder-rate 100 --camera-latency 0.03";
+  const Localised late = simulate_and_localise(dir, "rec", sim, 12, "", smooth);
+  const Localised compensated = simulate_and_localise(dir, "rec2", sim, 12, "--camera-latency 0.03", smooth);
+  ASSERT_GE(compensated.errors.size(), 6u);
+  ASSERT_EQ(late.scored, compensated.scored);
+  std::vector<double> late_between, compensated_between;  // frame 0: no reading before its instant
+  for (std::size_t i = 0; i < late.errors.size(); ++i) {
+    if (late.scored[i] == 0) continue;
+    late_between.push_back(late.errors[i]);
+    compensated_between.push_back(compensated.errors[i]);
+    EXPECT_LT(compensated.errors[i], 0.005) << "frame " << compensated.scored[i];
+  }
+  EXPECT_GT(mean_of(late_between), 4 * mean_of(compensated_between));
+}
+
 TEST(IcvSimTool, TeacherRowsTrainIcvLearnLocAsTheyAre) {
   TempDir dir;
   auto r = run_tool("icv-sim",

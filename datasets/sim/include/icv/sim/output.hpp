@@ -26,6 +26,9 @@ struct OutputOptions {
   // Encoder recordings at this rate, between the frames (Simulator::encoder_stream); absent: one
   // reading at each frame's instant.
   std::optional<double> encoder_rate_hz;
+  // The image recordings' stamps are this many seconds later than the instant each image shows
+  // (a camera's exposure and readout); truth.jsonl and the encoders keep the true instants.
+  double camera_latency_s = 0.0;
 };
 
 // Throws cgpip::InputError naming the flag unless the outputs can be written: --out must not
