@@ -144,6 +144,7 @@ TEST(IcvRunLocalisation, BadLocaliserInputIsOneLineAndExitStatus2) {
       {base + " --encoders datadumper:" + q(dir / "head") + " --encoder-sync cubic",
        "--encoder-sync 'cubic'"},
       {base + " --encoders datadumper:" + q(dir / "head") + " --max-joint-speed -1", "--max-joint-speed"},
+      {base + " --encoders datadumper:" + q(dir / "head") + " --camera-latency 5", "--camera-latency"},
       {localise_args(dir).replace(localise_args(dir).find(q(dir / "icubEyes.ini")),
                                   q(dir / "icubEyes.ini").size(), q(dir / "nocams.ini")) +
            " --encoders datadumper:" + q(dir / "head"),

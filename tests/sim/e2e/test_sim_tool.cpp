@@ -295,6 +295,7 @@ TEST(IcvSimTool, BadInputIsOneLineExitStatus2AndNothingWritten) {
       {"--objects 2 --head-version 3" + out, "--head-version"},
       {"--objects 2 --antialias 5" + out, "--antialias"},
       {"--objects 2 --encoder-rate 0" + out, "--encoder-rate"},
+      {"--objects 2 --camera-latency -0.1" + out, "--camera-latency"},
       {"--objects 2 --teacher " + q(dir / "rows.csv") + " --encoder-rate 100" + out, "not in teacher mode"},
       {"--objects 2", "--out"},
   };
