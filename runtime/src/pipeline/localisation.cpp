@@ -44,7 +44,7 @@ LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersio
 std::variant<Joints, std::string> joints_at(const LocalisationConfig& config, double frame_stamp) {
   const double timestamp = frame_stamp - config.camera_latency;
   const auto within = " s of the frame";
-  if (!config.head) return std::string("no head encoder reading");
+  if (!config.head) return std::string("no head encoder recording");
   const auto head =
       hw::sample_encoders(*config.head, timestamp, config.encoder_tolerance, config.encoder_sync);
   if (!head) return "no head encoder reading within " + decimal3(config.encoder_tolerance) + within;
