@@ -81,20 +81,7 @@ EncoderLog::EncoderLog(std::vector<EncoderReading> readings) : readings_(std::mo
   });
 }
 
-const EncoderReading* EncoderLog::nearest(double timestamp, double tolerance) const {
-  if (readings_.empty()) return nullptr;
-  const auto later = std::lower_bound(readings_.begin(), readings_.end(), timestamp,
-                                      [](const EncoderReading& r, double t) { return r.timestamp < t; });
-  const EncoderReading* best = nullptr;
-  if (later != readings_.end()) best = &*later;
-  if (later != readings_.begin()) {
-    const EncoderReading* before = &*(later - 1);
-    if (!best || timestamp - before->timestamp <= best->timestamp - timestamp) best = before;
-  }
-  return std::abs(best->timestamp - timestamp) <= tolerance ? best : nullptr;
-}
-
-std::vector<EncoderReading> EncoderLog::around(double timestamp, std::size_t each_side) const {
+std::span<const EncoderReading> EncoderLog::span_around(double timestamp, std::size_t each_side) const {
   const auto after = std::upper_bound(readings_.begin(), readings_.end(), timestamp,
                                       [](double t, const EncoderReading& r) { return t < r.timestamp; });
   const auto before_count =
@@ -104,7 +91,29 @@ std::vector<EncoderReading> EncoderLog::around(double timestamp, std::size_t eac
   return {after - before_count, after + after_count};
 }
 
-const char* to_string(EncoderSync sync) { return sync == EncoderSync::linear ? "linear" : "nearest"; }
+const EncoderReading* EncoderLog::nearest(double timestamp, double tolerance) const {
+  return nearest_within(span_around(timestamp, 1), timestamp, tolerance);
+}
+
+std::vector<EncoderReading> EncoderLog::around(double timestamp, std::size_t each_side) const {
+  const auto near = span_around(timestamp, each_side);
+  return {near.begin(), near.end()};
+}
+
+std::optional<EncoderReading> EncoderHistory::reading_near(double timestamp, double tolerance) const {
+  const std::vector<EncoderReading> near = around(timestamp, 1);
+  const EncoderReading* r = nearest_within(near, timestamp, tolerance);
+  return r ? std::optional<EncoderReading>(*r) : std::nullopt;
+}
+
+const EncoderReading* nearest_within(std::span<const EncoderReading> readings, double timestamp,
+                                     double tolerance) {
+  const EncoderReading* best = nullptr;
+  for (const auto& r : readings) {
+    if (!best || std::abs(r.timestamp - timestamp) < std::abs(best->timestamp - timestamp)) best = &r;
+  }
+  return best && std::abs(best->timestamp - timestamp) <= tolerance ? best : nullptr;
+}
 
 EncoderSync parse_encoder_sync(const std::string& name) {
   if (name == "linear") return EncoderSync::linear;
@@ -143,12 +152,7 @@ std::optional<EncoderSample> sample_encoders(const EncoderHistory& history, doub
     const auto first = after == near.begin() ? near.begin() : near.end() - 2;
     if (first[1].timestamp > first[0].timestamp) change(first[0], first[1], s.rate);
   }
-  // The nearest; on a tie, the earlier.
-  const EncoderReading* best = nullptr;
-  for (const auto& r : near) {
-    if (!best || std::abs(r.timestamp - timestamp) < std::abs(best->timestamp - timestamp)) best = &r;
-  }
-  s.values = best->values;
+  s.values = nearest_within(near, timestamp, tolerance)->values;  // `near` is within the tolerance
   return s;
 }
 

@@ -105,16 +105,6 @@ void EncoderReader::on_message(const Payload& message, const std::string& from) 
   cv_.notify_all();
 }
 
-std::optional<EncoderReading> EncoderReader::reading_near(double timestamp, double tolerance) const {
-  std::vector<EncoderReading> near = around(timestamp, 1);
-  if (near.empty()) return std::nullopt;
-  // The nearest; on a tie, the earlier.
-  std::size_t best = 0;
-  if (near.size() == 2 && near[1].timestamp - timestamp < timestamp - near[0].timestamp) best = 1;
-  if (std::abs(near[best].timestamp - timestamp) > tolerance) return std::nullopt;
-  return std::move(near[best]);
-}
-
 std::vector<EncoderReading> EncoderReader::around(double timestamp, std::size_t each_side) const {
   std::lock_guard lock(mutex_);
   const std::size_t capacity = ring_.size();

@@ -147,13 +147,18 @@ double mean_of(const std::vector<double>& v) {
   return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
 }
 
+// kScene with one sweep from a pose to the next over 12 frames (0.4 s): the joints move linearly.
+std::string sweeping_scene() {
+  std::string scene = kScene;
+  scene.replace(scene.find("\"motion\": {"), 11, "\"motion\": {\"keyframe_every\": 12, ");
+  return scene;
+}
+
 // Encoders at 20 Hz between 30 Hz frames while the head moves: the nearest reading is up to 25 ms
 // off the frame; interpolating between the readings either side gives the frame's pose.
 TEST(IcvSimTool, EncodersBetweenFramesAreInterpolatedToTheFramesTime) {
   TempDir dir;
-  // One sweep from a pose to the next over the 12 frames (0.4 s): the joints move linearly.
-  std::string smooth = kScene;
-  smooth.replace(smooth.find("\"motion\": {"), 11, "\"motion\": {\"keyframe_every\": 12, ");
+  const std::string smooth = sweeping_scene();
   const Localised linear = simulate_and_localise(dir, "rec", "--encoder-rate 20", 12, "", smooth);
   const Localised nearest =
       simulate_and_localise(dir, "rec2", "--encoder-rate 20", 12, "--encoder-sync nearest", smooth);
@@ -187,8 +192,7 @@ TEST(IcvSimTool, EncodersBetweenFramesAreInterpolatedToTheFramesTime) {
 // the joints are those of 30 ms later; --camera-latency looks them up at the image's instant.
 TEST(IcvSimTool, ACameraLatencyIsTakenOffTheFrameStampBeforeTheJointsAreLookedUp) {
   TempDir dir;
-  std::string smooth = kScene;
-  smooth.replace(smooth.find("\"motion\": {"), 11, "\"motion\": {\"keyframe_every\": 12, ");
+  const std::string smooth = sweeping_scene();
   const std::string sim = "--encoder-rate 100 --camera-latency 0.03";
   const Localised late = simulate_and_localise(dir, "rec", sim, 12, "", smooth);
   const Localised compensated = simulate_and_localise(dir, "rec2", sim, 12, "--camera-latency 0.03", smooth);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,7 @@ class EncoderHistory {
   // (a recording's, as long as the recording lives).
   virtual const EncoderReading* nearest(double timestamp, double tolerance) const = 0;
   // The same as a copy, valid for ever.
-  virtual std::optional<EncoderReading> reading_near(double timestamp, double tolerance) const = 0;
+  std::optional<EncoderReading> reading_near(double timestamp, double tolerance) const;
   // The readings around `timestamp`, in time order: up to `each_side` at or before it, then up to
   // `each_side` after it (fewer at the ends of the history).
   virtual std::vector<EncoderReading> around(double timestamp, std::size_t each_side) const = 0;
@@ -39,9 +40,13 @@ class EncoderHistory {
 // 100 Hz and its cameras at 30 Hz, so the nearest reading can be 5 ms off the frame: a few tenths
 // of a degree while the head turns. Interpolating between the readings either side removes that.
 enum class EncoderSync { nearest, linear };
-const char* to_string(EncoderSync sync);
 // "nearest" or "linear"; throws std::invalid_argument otherwise.
 EncoderSync parse_encoder_sync(const std::string& name);
+
+// Of readings in time order, the one nearest `timestamp` (on a tie, the earlier) if it lies within
+// `tolerance` seconds; nullptr otherwise. The one rule of every lookup by time.
+const EncoderReading* nearest_within(std::span<const EncoderReading> readings, double timestamp,
+                                     double tolerance);
 
 struct EncoderSample {
   std::vector<double> values;  // at the asked time
@@ -66,15 +71,14 @@ class EncoderLog : public EncoderHistory {
 
   // The reading nearest in time to `timestamp`, if one lies within `tolerance` seconds.
   const EncoderReading* nearest(double timestamp, double tolerance) const override;
-  std::optional<EncoderReading> reading_near(double timestamp, double tolerance) const override {
-    const EncoderReading* r = nearest(timestamp, tolerance);
-    return r ? std::optional<EncoderReading>(*r) : std::nullopt;
-  }
   std::vector<EncoderReading> around(double timestamp, std::size_t each_side) const override;
   std::size_t size() const { return readings_.size(); }
   std::size_t width() const override { return readings_.empty() ? 0 : readings_.front().values.size(); }
 
  private:
+  // The stored readings of around().
+  std::span<const EncoderReading> span_around(double timestamp, std::size_t each_side) const;
+
   std::vector<EncoderReading> readings_;
 };
 

@@ -30,7 +30,6 @@ class EncoderReader final : public EncoderHistory {
   explicit EncoderReader(EncoderReaderOptions options);
   ~EncoderReader() override;
 
-  std::optional<EncoderReading> reading_near(double timestamp, double tolerance) const override;
   std::vector<EncoderReading> around(double timestamp, std::size_t each_side) const override;
   // A copy kept for the calling thread (see EncoderHistory::nearest).
   const EncoderReading* nearest(double timestamp, double tolerance) const override;
