@@ -1,5 +1,5 @@
-// A hand-written colour filter for the red ball of the icv-sim scenes (teacher.json, table.json):
-// red minus the larger of green and blue, above 60. Used by tests/perf/run_sim_bench.sh with
+// A hand-written colour filter for the red ball of the icv-sim scenes (teacher.json, table.json,
+// sweep.json): red minus the larger of green and blue, above 60. Used by tests/perf/run_sim_bench.sh with
 // `icv-run --filter ball=datasets/sim/scenes/RedBall.cpp`.
 #include <icv/icimage.hpp>
 

@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "test_support.hpp"
 #include "tool_runner.hpp"
 
 namespace {
@@ -147,11 +148,10 @@ double mean_of(const std::vector<double>& v) {
   return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
 }
 
-// kScene with one sweep from a pose to the next over 12 frames (0.4 s): the joints move linearly.
+// The scene of kScene, its head sweeping from one pose to the next over 12 frames (0.4 s): the
+// joints move linearly (datasets/sim/scenes/sweep.json, which docs/benchmarks.md's figures use).
 std::string sweeping_scene() {
-  std::string scene = kScene;
-  scene.replace(scene.find("\"motion\": {"), 11, "\"motion\": {\"keyframe_every\": 12, ");
-  return scene;
+  return icv_test::slurp(icv_test::source_dir() / "datasets/sim/scenes/sweep.json");
 }
 
 // Encoders at 20 Hz between 30 Hz frames while the head moves: the nearest reading is up to 25 ms
