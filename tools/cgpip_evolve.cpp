@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cgpip/evolve.hpp"
+#include "cgpip/committee.hpp"
 #include "cgpip/functions.hpp"
 #include "common/cli.hpp"
 #include "common/training_flags.hpp"
@@ -54,28 +54,52 @@ int list_functions(bool json) {
 class ProgressLine {
  public:
   explicit ProgressLine(bool enabled) : enabled_(enabled) {}
-  void update(const cgpip::SyncRecord& r, const cgpip::EvolveConfig& c) {
+  void update(int member, const cgpip::SyncRecord& r, const cgpip::EvolveConfig& c, int members) {
     if (!enabled_) return;
-    const double evals = static_cast<double>(r.evaluations);
-    const double rate = r.elapsed > 0 ? evals / r.elapsed : 0.0;
+    // A committee's members report their own counts: the run's are the sums.
+    if (static_cast<int>(members_.size()) <= member) members_.resize(static_cast<std::size_t>(member) + 1);
+    members_[static_cast<std::size_t>(member)] = r;
+    double evals = 0.0, elapsed = 0.0;
+    for (const auto& m : members_) {
+      evals += static_cast<double>(m.evaluations);
+      elapsed += m.elapsed;
+    }
+    const double rate = elapsed > 0 ? evals / elapsed : 0.0;
     std::ostringstream s;
-    s << "\r" << r.evaluations << " evals  best MCC " << std::fixed << std::setprecision(4) << r.best_mcc
-      << "  " << std::setprecision(0) << rate << " evals/s";
-    if (c.time_budget > 0) s << "  " << std::max(0.0, c.time_budget - r.elapsed) << " s left";
+    s << "\r";
+    if (members > 1) s << "member " << member + 1 << "/" << members << "  ";
+    s << static_cast<std::int64_t>(evals) << " evals  best MCC " << std::fixed << std::setprecision(4)
+      << r.best_mcc;
+    if (r.has_validation) s << "  held-out MCC " << r.chosen_validation_mcc;
+    s << "  " << std::setprecision(0) << rate << " evals/s";
+    if (c.time_budget > 0) s << "  " << std::max(0.0, c.time_budget - elapsed) << " s left";
     if (c.max_evals >= 0 && rate > 0)
       s << "  " << std::max(0.0, (static_cast<double>(c.max_evals) - evals) / rate) << " s to budget";
     s << "   ";
     std::cerr << s.str() << std::flush;
     shown_ = true;
   }
-  ~ProgressLine() {
+  // Ends the progress line so that what follows starts on a line of its own.
+  void finish() {
     if (shown_) std::cerr << "\n";
+    shown_ = false;
   }
+  ~ProgressLine() { finish(); }
 
  private:
   bool enabled_;
   bool shown_ = false;
+  std::vector<cgpip::SyncRecord> members_;
 };
+
+// Below this held-out MCC the closing summary warns that the filter is unlikely to generalise.
+constexpr double kPoorEstimate = 0.5;
+
+nlohmann::json generalisation_json(const cgpip::CommitteeEvolution& evolution) {
+  const auto e = evolution.estimate();
+  if (!e.available) return {{"method", "none"}};
+  return {{"method", "held-out tiles"}, {"heldout_mcc", e.heldout_mcc}, {"poor", e.heldout_mcc < kPoorEstimate}};
+}
 
 }  // namespace
 
@@ -85,6 +109,9 @@ int main(int argc, char** argv) {
   training.add_to(app);
   cgpip::EvolveConfig config;
   cgpip::AugmentConfig augment;
+  cgpip::HoldoutConfig holdout;
+  cgpip::CommitteeConfig committee;
+  std::string pooling = cgpip::to_string(cgpip::kDefaultPooling);
   std::string out_file, log_file, stats_file, checkpoint_file, resume_file;
   bool quiet = false, list = false, list_json = false, no_parsimony = false;
   std::int64_t max_evals = -1;
@@ -122,6 +149,29 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 128.0));
   app.add_option("--scale-jitter", augment.scale_jitter, "Augmented copies are also resized by 1 +- S")
       ->check(CLI::Range(0.0, 0.9));
+  app.add_option("--pooling", pooling,
+                 "How the training images' pixel counts become the fitness: pooled (one MCC over all pixels), "
+                 "mean (the mean of the images' MCCs) or min (the worst image's MCC)");
+  app.add_option("--holdout", holdout.share,
+                 "Share of each training image held out in tiles (0: none); the result is the "
+                 "synchronisation champion that scores best on them, and their MCC is the estimate")
+      ->check(CLI::Range(0.0, 0.5));
+  app.add_option("--holdout-tile", holdout.tile, "Side of a held-out tile in pixels at the working scale")
+      ->check(CLI::Range(4, 4096));
+  app.add_flag("--select-on-heldout", config.select_on_heldout,
+               "With --holdout: the result is the synchronisation champion best on the held-out pixels "
+               "(early stopping), not the last one");
+  app.add_option("--patience", config.patience,
+                 "With --select-on-heldout: stop after N synchronisations without a better held-out score "
+                 "(0: never)")
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--committee", committee.members,
+                 "Evolve N filters apart (their own seeds, the budget shared) and combine them by vote; "
+                 "1: a single filter")
+      ->check(CLI::Range(1, 64));
+  app.add_option("--votes", committee.votes,
+                 "With --committee: the members that must agree for a pixel to be object (0: more than half)")
+      ->check(CLI::Range(0, 64));
   app.add_option("--log", log_file, "Write one JSON line per synchronisation to FILE");
   app.add_option("--stats", stats_file, "Write run statistics (JSON) to FILE at the end");
   app.add_option("--checkpoint", checkpoint_file,
@@ -137,6 +187,13 @@ int main(int argc, char** argv) {
     if (list_json) throw cgpip::InputError("--json goes with --list-functions");
     if (out_file.empty()) throw cgpip::InputError("--out is required (where to write the best genome)");
     config.parsimony = !no_parsimony;
+    const cgpip::Pooling pool = cgpip::pooling_from_string(pooling, "--pooling");
+    cgpip::validate(holdout);
+    cgpip::validate(committee);
+    if (config.select_on_heldout && holdout.share <= 0)
+      throw cgpip::InputError("--select-on-heldout needs held-out pixels (--holdout > 0)");
+    if (config.patience > 0 && !config.select_on_heldout)
+      throw cgpip::InputError("--patience needs --select-on-heldout");
     config.max_evals = max_evals;
     config.time_budget = time_budget >= 0 ? time_budget : (max_evals >= 0 ? 0.0 : 60.0);
     cgpip::validate(config);
@@ -147,8 +204,8 @@ int main(int argc, char** argv) {
     if (!stats_file.empty()) icv_tools::require_writable_file(stats_file, "--stats");
     if (!checkpoint_file.empty()) icv_tools::require_writable_file(checkpoint_file, "--checkpoint");
     const auto images = training.load();
-    const cgpip::TrainingSet set = cgpip::make_training_set(images, augment, config.seed);
-    cgpip::Evolution evolution(set, config);
+    const cgpip::TrainingSet set = cgpip::make_training_set(images, augment, config.seed, holdout, pool);
+    cgpip::CommitteeEvolution evolution(set, config, committee);
     if (!resume_file.empty())
       evolution.restore(cgpip::read_json_file(resume_file, "--resume"), "--resume '" + resume_file + "'");
 
@@ -160,21 +217,31 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_sigint);
     ProgressLine progress(!quiet && icv_tools::stderr_is_terminal());
     const cgpip::StopReason reason = evolution.run(
-        [&](const cgpip::SyncRecord& r) {
+        [&](int member, const cgpip::SyncRecord& r) {
           if (log.is_open()) {
-            const nlohmann::json line = {{"generation", r.generation},     {"evaluations", r.evaluations},
-                                         {"best_fitness", r.best_fitness}, {"best_mcc", r.best_mcc},
-                                         {"active_nodes", r.active_nodes}, {"elapsed", r.elapsed}};
+            nlohmann::json line = {{"generation", r.generation},     {"evaluations", r.evaluations},
+                                   {"best_fitness", r.best_fitness}, {"best_mcc", r.best_mcc},
+                                   {"active_nodes", r.active_nodes}, {"elapsed", r.elapsed}};
+            if (r.has_validation) {
+              line["best_heldout_mcc"] = r.best_validation_mcc;
+              line["chosen_mcc"] = r.chosen_mcc;
+              line["chosen_heldout_mcc"] = r.chosen_validation_mcc;
+              line["chosen_at_evaluations"] = r.chosen_evaluations;
+            }
+            if (committee.members > 1) line["member"] = member;
             log << line.dump() << "\n" << std::flush;
           }
           if (!checkpoint_file.empty())
             cgpip::write_file_atomically(checkpoint_file, evolution.checkpoint().dump());
-          progress.update(r, config);
+          progress.update(member, r, config, committee.members);
         },
         &g_interrupted);
 
-    const cgpip::Evaluation& best = evolution.best_evaluation();
-    const cgpip::EvolveStats& stats = evolution.stats();
+    progress.finish();
+    const cgpip::LoadedGenome result = evolution.result(training.max_side);
+    const cgpip::Evaluation& best = evolution.first().best_evaluation();
+    const cgpip::EvolveStats stats = evolution.stats();
+    const nlohmann::json estimate = generalisation_json(evolution);
     nlohmann::json extra = {{"training", training.describe(images)},
                             {"search",
                              {{"nodes", config.nodes},
@@ -183,8 +250,15 @@ int main(int argc, char** argv) {
                               {"mutation_rate", config.mutation_rate},
                               {"sync_interval", config.sync_interval},
                               {"parsimony", config.parsimony},
+                              {"pooling", cgpip::to_string(pool)},
+                              {"holdout", holdout.share},
+                              {"holdout_tile", holdout.tile},
+                              {"select_on_heldout", config.select_on_heldout},
+                              {"patience", config.patience},
+                              {"committee", committee.members},
+                              {"votes", result.votes},
                               {"stop_reason", cgpip::to_string(reason)},
-                              {"generations", evolution.generation()}}},
+                              {"generations", evolution.generations()}}},
                             {"augmentation",
                              {{"copies", augment.copies},
                               {"brightness", augment.brightness},
@@ -193,6 +267,7 @@ int main(int argc, char** argv) {
                               {"colour", augment.colour},
                               {"noise", augment.noise},
                               {"scale_jitter", augment.scale_jitter}}},
+                            {"generalisation", estimate},
                             {"generator", {{"tool", "cgpip-evolve"}, {"version", cgpip::kVersion}}},
                             {"created", cgpip::utc_timestamp()}};
     cgpip::GenomeInfo info;
@@ -202,30 +277,46 @@ int main(int argc, char** argv) {
     info.seed = config.seed;
     info.evaluations = stats.evaluations;
     info.extra = &extra;
-    cgpip::write_file_atomically(out_file, cgpip::genome_to_json(evolution.best(), info).dump(2) + "\n");
+    nlohmann::json document = cgpip::genome_to_json(result.genome, info);
+    cgpip::add_committee_json(document, result);
+    cgpip::write_file_atomically(out_file, document.dump(2) + "\n");
 
     if (!stats_file.empty()) {
-      const nlohmann::json s = {{"evaluations", stats.evaluations},
+      nlohmann::json s = {{"evaluations", stats.evaluations},
                                 {"evaluated", stats.evaluated},
                                 {"skipped_identical", stats.skipped_identical},
                                 {"computed_nodes", stats.computed_nodes},
                                 {"reused_nodes", stats.reused_nodes},
                                 {"wall_seconds", stats.wall_seconds},
                                 {"evaluations_per_second", stats.evaluations_per_second()},
-                                {"generations", evolution.generation()},
+                                {"generations", evolution.generations()},
                                 {"threads", config.threads},
                                 {"stop_reason", cgpip::to_string(reason)},
                                 {"best_fitness", best.fitness},
-                                {"best_mcc", best.mcc},
-                                {"active_nodes", best.active_nodes}};
+                                {"best_mcc", result.training_mcc()},
+                                {"active_nodes", best.active_nodes},
+                                {"committee", result.members()},
+                                {"generalisation", estimate}};
       cgpip::write_file_atomically(stats_file, s.dump(2) + "\n");
     }
     if (!quiet) {
       std::cerr << "cgpip-evolve: " << cgpip::to_string(reason) << " after " << stats.evaluations
                 << " evaluations in " << std::fixed << std::setprecision(1) << stats.wall_seconds << " s ("
                 << std::setprecision(0) << stats.evaluations_per_second() << "/s); training MCC "
-                << std::setprecision(4) << best.mcc << ", " << best.active_nodes << " active nodes -> "
-                << out_file << "\n";
+                << std::setprecision(4) << result.training_mcc();
+      if (result.is_committee())
+        std::cerr << " (a committee of " << result.members() << ", " << result.votes << " votes needed)";
+      else
+        std::cerr << ", " << best.active_nodes << " active nodes";
+      std::cerr << " -> " << out_file << "\n";
+      if (estimate.value("method", "") != "none") {
+        const double heldout = estimate["heldout_mcc"].get<double>();
+        std::cerr << "cgpip-evolve: held-out MCC " << std::setprecision(4) << heldout
+                  << " (the estimate of the MCC on other frames, from pixels no member was fitted to)\n";
+        if (heldout < kPoorEstimate)
+          std::cerr << "cgpip-evolve: warning: held-out MCC under " << kPoorEstimate
+                    << ", the filter may not find the object in other frames: label another image\n";
+      }
     }
     return icv_tools::kExitOk;
   });

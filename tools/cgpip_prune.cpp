@@ -54,12 +54,9 @@ int main(int argc, char** argv) {
 
     icv::codegen::PruneOptions options;
     options.tolerance = tolerance;
-    const auto r = icv::codegen::prune(genome, set, options);
-
-    cgpip::LoadedGenome pruned = genome;
-    pruned.genome = r.genome;
-    pruned.mcc = r.mcc_after;
-    pruned.fitness = r.masks_identical ? genome.fitness : r.fitness_after;
+    const auto result = icv::codegen::prune_filter(genome, set, options);
+    const auto& r = result.members.front();
+    const cgpip::LoadedGenome& pruned = result.filter;
     std::vector<cv::Mat> frames;
     for (const auto& li : images) frames.push_back(li.image);
     const double ms_before = icv::codegen::median_ms_per_frame(genome, frames, 5);
@@ -69,9 +66,22 @@ int main(int argc, char** argv) {
     info.max_side = genome.max_side;
     info.fitness = pruned.fitness;
     info.mcc = pruned.mcc;
-    const nlohmann::json fresh = cgpip::genome_to_json(r.genome, info);
+    const nlohmann::json fresh = cgpip::genome_to_json(pruned.genome, info);
     for (const char* key : {"nodes", "output", "threshold", "fitness", "mcc", "inverted", "active_nodes"})
       document[key] = fresh[key];
+    cgpip::add_committee_json(document, pruned);
+    int tried = 0, accepted = 0, passes = 0;
+    double fitness_before = r.fitness_before, fitness_after = r.fitness_after;
+    for (const auto& m : result.members) {
+      tried += m.tried;
+      accepted += m.accepted;
+      passes = std::max(passes, m.passes);
+    }
+    if (genome.is_committee()) {
+      // A committee's fitness is its vote's.
+      fitness_before = cgpip::fitness_from_mcc(genome.committee_mcc);
+      fitness_after = cgpip::fitness_from_mcc(pruned.committee_mcc);
+    }
     nlohmann::json summary = {{"source", genome_file},
                               {"tool", "cgpip-prune"},
                               {"version", cgpip::kVersion},
@@ -80,14 +90,15 @@ int main(int argc, char** argv) {
                               {"tolerance", tolerance < 0 ? 0.0 : tolerance},
                               {"training", flags.describe(images)},
                               {"nodes_before", genome.genome.nodes.size()},
-                              {"active_nodes_before", r.active_before},
-                              {"active_nodes_after", r.active_after},
-                              {"changes_tried", r.tried},
-                              {"changes_kept", r.accepted},
-                              {"passes", r.passes},
-                              {"masks_identical", r.masks_identical},
-                              {"fitness_before", r.fitness_before},
-                              {"fitness_after", r.fitness_after},
+                              {"members", genome.members()},
+                              {"active_nodes_before", result.active_before},
+                              {"active_nodes_after", result.active_after},
+                              {"changes_tried", tried},
+                              {"changes_kept", accepted},
+                              {"passes", passes},
+                              {"masks_identical", result.masks_identical},
+                              {"fitness_before", fitness_before},
+                              {"fitness_after", fitness_after},
                               {"ms_per_frame_before", ms_before},
                               {"ms_per_frame_after", ms_after},
                               {"frame_size", {frames.front().cols, frames.front().rows}}};
@@ -96,12 +107,12 @@ int main(int argc, char** argv) {
     (void)cgpip::genome_from_json(document, out_file);
     cgpip::write_file_atomically(out_file, document.dump(2) + "\n");
 
-    std::cerr << "cgpip-prune: active nodes " << r.active_before << " -> " << r.active_after << " ("
-              << r.accepted << " of " << r.tried << " changes kept, " << r.passes << " passes)\n"
+    std::cerr << "cgpip-prune: active nodes " << result.active_before << " -> " << result.active_after << " ("
+              << accepted << " of " << tried << " changes kept, " << passes << " passes)\n"
               << "cgpip-prune: " << ms_text(ms_before) << " -> " << ms_text(ms_after) << " ms per "
               << frames.front().cols << "x" << frames.front().rows << " frame (median, interpreted)\n"
-              << "cgpip-prune: training fitness " << r.fitness_before << " -> " << r.fitness_after
-              << (r.masks_identical ? " (masks identical)" : "") << "\n";
+              << "cgpip-prune: training fitness " << fitness_before << " -> " << fitness_after
+              << (result.masks_identical ? " (masks identical)" : "") << "\n";
     if (json) std::cout << summary.dump() << "\n";
     return icv_tools::kExitOk;
   });

@@ -69,25 +69,119 @@ LabelledImage augment(const LabelledImage& li, const AugmentConfig& config, Rng&
   return out;
 }
 
+const char* to_string(Pooling p) {
+  switch (p) {
+    case Pooling::kPooled:
+      return "pooled";
+    case Pooling::kMean:
+      return "mean";
+    case Pooling::kMin:
+      return "min";
+  }
+  return "pooled";
+}
+
+Pooling pooling_from_string(const std::string& text, const std::string& flag) {
+  for (const Pooling p : {Pooling::kPooled, Pooling::kMean, Pooling::kMin}) {
+    if (text == to_string(p)) return p;
+  }
+  throw InputError(flag + " must be pooled, mean or min (got '" + text + "')");
+}
+
+void validate(const HoldoutConfig& h) {
+  if (!(h.share == 0.0 || (h.share > 0.0 && h.share <= 0.5)))
+    throw InputError("--holdout must be 0 or in (0, 0.5]");
+  if (h.tile < 4 || h.tile > 4096) throw InputError("--holdout-tile must be in [4, 4096] pixels");
+}
+
+cv::Mat holdout_tiles(cv::Size size, const HoldoutConfig& holdout, std::uint64_t seed) {
+  cv::Mat tiles = cv::Mat::zeros(size, CV_8U);
+  if (holdout.share <= 0.0) return tiles;
+  // Blocks of `per_block` tiles in a row, one held out in each, at a place drawn from the seed.
+  const int per_block = std::max(2, static_cast<int>(std::lround(1.0 / holdout.share)));
+  const int tiles_x = (size.width + holdout.tile - 1) / holdout.tile;
+  const int tiles_y = (size.height + holdout.tile - 1) / holdout.tile;
+  Rng rng(seed ^ 0x484f4c44ULL);
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    for (int bx = 0; bx < tiles_x; bx += per_block) {
+      // Rows shift their blocks so that held-out tiles do not line up in columns.
+      const int offset = rng.uniform_int(0, per_block - 1);
+      const int tx = bx + offset;
+      if (tx >= tiles_x) continue;
+      const cv::Rect r(tx * holdout.tile, ty * holdout.tile, holdout.tile, holdout.tile);
+      tiles(r & cv::Rect(0, 0, size.width, size.height)).setTo(255);
+    }
+  }
+  return tiles;
+}
+
+namespace {
+
+constexpr unsigned char kDontCare = 128;  // any mask value other than 0 and 255
+
+void add_image(TrainingSet& set, const cv::Mat& image, const cv::Mat& mask, const cv::Mat& held_out) {
+  set.inputs.push_back(make_channels(image));
+  if (held_out.empty()) {
+    set.masks.push_back(mask);
+    set.coded_masks.push_back(code_mask(mask));
+    return;
+  }
+  cv::Mat fitted = mask.clone(), validation = mask.clone();
+  fitted.setTo(kDontCare, held_out);
+  validation.setTo(kDontCare, ~held_out);
+  set.masks.push_back(fitted);
+  set.coded_masks.push_back(code_mask(fitted));
+  set.validation_masks.push_back(code_mask(validation));
+}
+
+}  // namespace
+
 TrainingSet make_training_set(const std::vector<LabelledImage>& images, const AugmentConfig& config,
-                              std::uint64_t seed) {
+                              std::uint64_t seed, const HoldoutConfig& holdout, Pooling pooling) {
+  validate(holdout);
   TrainingSet set;
-  for (const auto& li : images) {
-    set.inputs.push_back(make_channels(li.image));
-    set.masks.push_back(li.mask);
-    set.coded_masks.push_back(code_mask(li.mask));
+  set.pooling = pooling;
+  std::vector<cv::Mat> held_out(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const auto& li = images[i];
+    if (holdout.share > 0) held_out[i] = holdout_tiles(li.mask.size(), holdout, seed + i);
+    add_image(set, li.image, li.mask, held_out[i]);
   }
   set.originals = static_cast<int>(images.size());
   Rng rng(seed ^ 0x4155474dULL);
   for (int k = 0; k < config.copies; ++k) {
-    for (const auto& li : images) {
-      const LabelledImage a = augment(li, config, rng);
-      set.inputs.push_back(make_channels(a.image));
-      set.masks.push_back(a.mask);
-      set.coded_masks.push_back(code_mask(a.mask));
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      const LabelledImage a = augment(images[i], config, rng);
+      cv::Mat tiles = held_out[i];
+      // A resized copy holds out the same scene pixels (the mask was resized the same way).
+      if (!tiles.empty() && tiles.size() != a.mask.size())
+        cv::resize(tiles, tiles, a.mask.size(), 0, 0, cv::INTER_NEAREST);
+      add_image(set, a.image, a.mask, tiles);
     }
   }
   return set;
+}
+
+double pooled_score(const std::vector<Counts>& per_image, Pooling pooling) {
+  Counts all;
+  for (const Counts& c : per_image) all += c;
+  const double pooled = mcc(all);
+  if (pooling == Pooling::kPooled) return pooled;
+  std::vector<double> scores;
+  for (const Counts& c : per_image) {
+    const bool both_classes = c.tp + c.fn > 0 && c.tn + c.fp > 0;
+    if (both_classes) scores.push_back(mcc(c));
+  }
+  if (scores.empty()) return pooled;
+  double mean = 0.0;
+  for (const double s : scores) mean += s;
+  mean /= static_cast<double>(scores.size());
+  if (pooling == Pooling::kMean) return mean;
+  // The worst image in the direction the output is read (inverted when the mean is negative).
+  const double sign = mean < 0 ? -1.0 : 1.0;
+  double worst = sign * scores.front();
+  for (const double s : scores) worst = std::min(worst, sign * s);
+  return sign * worst;
 }
 
 Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent, NodeCache* out,
@@ -115,7 +209,7 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
   // Image by image, so that a step's input is usually still in cache when the step runs.
   std::vector<std::vector<cv::Mat>> computed(n_images, std::vector<cv::Mat>(n_steps));
   std::vector<const cv::Mat*> view(n_steps, nullptr);
-  Evaluation e;
+  std::vector<Counts> per_image(n_images), held_out(set.has_validation() ? n_images : 0);
   for (std::size_t i = 0; i < n_images; ++i) {
     for (std::size_t j = 0; j < n_steps; ++j) {
       if (from_parent[j]) {
@@ -128,8 +222,9 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
       }
     }
     const cv::Mat& result = slot_image(ph.output_slot, set.inputs[i], view);
-    e.counts += i < set.coded_masks.size() ? count_thresholded(result, ph.threshold, set.coded_masks[i])
-                                           : count_thresholded(result, ph.threshold, set.masks[i]);
+    per_image[i] = i < set.coded_masks.size() ? count_thresholded(result, ph.threshold, set.coded_masks[i])
+                                              : count_thresholded(result, ph.threshold, set.masks[i]);
+    if (i < held_out.size()) held_out[i] = count_thresholded(result, ph.threshold, set.validation_masks[i]);
   }
   if (out) {
     for (std::size_t j = 0; j < n_steps; ++j) {
@@ -143,9 +238,15 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
       }
     }
   }
-  e.mcc = mcc(e.counts);
+  Evaluation e;
+  for (const Counts& c : per_image) e.counts += c;
+  e.mcc = pooled_score(per_image, set.pooling);
   e.fitness = fitness_from_mcc(e.mcc);
   e.active_nodes = static_cast<int>(ph.steps.size());
+  if (!held_out.empty()) {
+    e.validation_mcc = pooled_score(held_out, set.pooling);
+    e.validation_fitness = 1.0 - (e.mcc < 0 ? -e.validation_mcc : e.validation_mcc);
+  }
   return e;
 }
 
@@ -159,11 +260,41 @@ cv::Mat run_phenotype(const Phenotype& ph, const Channels& channels) {
   return slot_image(ph.output_slot, channels, view);
 }
 
+cv::Mat threshold_output(const cv::Mat& output, float threshold, bool inverted) {
+  return inverted ? (output <= threshold) : (output > threshold);
+}
+
+cv::Mat vote_masks(const std::vector<cv::Mat>& masks, int needed) {
+  CV_Assert(!masks.empty());
+  if (masks.size() == 1 && needed <= 1) return masks.front() != 0;
+  cv::Mat count = cv::Mat::zeros(masks.front().size(), CV_8U);
+  for (const cv::Mat& m : masks) {
+    CV_Assert(m.type() == CV_8UC1 && m.size() == count.size());
+    cv::add(count, cv::Scalar(1), count, m);  // +1 where the member says "object"
+  }
+  return count >= needed;
+}
+
+DecodedFilter::DecodedFilter(const LoadedGenome& filter) : votes_(filter.votes), max_side_(filter.max_side) {
+  for (int k = 0; k < filter.members(); ++k) {
+    const CommitteeMember m = filter.member(k);
+    phenotypes_.push_back(decode(m.genome));
+    inverted_.push_back(m.inverted());
+  }
+}
+
+cv::Mat DecodedFilter::run(const Channels& channels) const {
+  std::vector<cv::Mat> masks;
+  for (std::size_t k = 0; k < phenotypes_.size(); ++k) {
+    masks.push_back(threshold_output(run_phenotype(phenotypes_[k], channels), phenotypes_[k].threshold,
+                                     inverted_[k]));
+  }
+  return masks.size() == 1 ? masks.front() : vote_masks(masks, votes_);
+}
+
 cv::Mat apply_filter(const LoadedGenome& genome, const cv::Mat& image_bgr8) {
   const cv::Mat working = to_working_scale(image_bgr8, genome.max_side);
-  const Phenotype ph = decode(genome.genome);
-  const cv::Mat result = run_phenotype(ph, make_channels(working));
-  cv::Mat mask = genome.inverted() ? (result <= ph.threshold) : (result > ph.threshold);
+  cv::Mat mask = DecodedFilter(genome).run(make_channels(working));
   if (mask.size() != image_bgr8.size()) cv::resize(mask, mask, image_bgr8.size(), 0, 0, cv::INTER_NEAREST);
   return mask;
 }

@@ -46,6 +46,8 @@ const char* to_string(StopReason r) {
       return "target-fitness";
     case StopReason::kInterrupted:
       return "interrupted";
+    case StopReason::kPatience:
+      return "patience";
   }
   return "unknown";
 }
@@ -64,6 +66,7 @@ void validate(const EvolveConfig& c) {
     throw InputError("--time-budget must be a non-negative number of seconds");
   if (!(c.target_fitness >= 0.0 && c.target_fitness <= 1.0))
     throw InputError("--target-fitness must be in [0, 1]");
+  if (c.patience < 0 || c.patience > 1000000) throw InputError("--patience must be in [0, 1000000]");
 }
 
 Evolution::Evolution(const TrainingSet& set, EvolveConfig config) : set_(set), config_(config) {
@@ -96,6 +99,25 @@ void Evolution::initialise() {
   stats_.computed_nodes = counters.computed_nodes;
   stats_.reused_nodes = counters.reused_nodes;
   best_ = islands_[static_cast<std::size_t>(best_island())].parent;
+  chosen_ = best_;
+  chosen_at_ = stats_.evaluations;
+  syncs_since_choice_ = 0;
+}
+
+void Evolution::update_choice() {
+  if (!selecting()) return;
+  const Evaluation& b = best_.eval;
+  const Evaluation& c = chosen_.eval;
+  // Strictly better on the held-out pixels, or as good there and better on the fitted ones.
+  const bool take = b.validation_fitness < c.validation_fitness ||
+                    (b.validation_fitness == c.validation_fitness && better(b, c));
+  if (take) {
+    chosen_ = best_;
+    chosen_at_ = stats_.evaluations;
+    syncs_since_choice_ = 0;
+  } else {
+    ++syncs_since_choice_;
+  }
 }
 
 bool Evolution::better(const Evaluation& a, const Evaluation& b) const {
@@ -194,6 +216,11 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
     r.best_mcc = best_.eval.mcc;
     r.active_nodes = best_.eval.active_nodes;
     r.elapsed = elapsed();
+    r.has_validation = set_.has_validation();
+    r.best_validation_mcc = best_.eval.validation_mcc;
+    r.chosen_mcc = chosen().eval.mcc;
+    r.chosen_validation_mcc = chosen().eval.validation_mcc;
+    r.chosen_evaluations = selecting() ? chosen_at_ : stats_.evaluations;
     return r;
   };
 
@@ -213,6 +240,10 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
     }
     if (config_.time_budget > 0 && elapsed() >= config_.time_budget) {
       reason = StopReason::kTimeBudget;
+      break;
+    }
+    if (config_.patience > 0 && selecting() && syncs_since_choice_ >= config_.patience) {
+      reason = StopReason::kPatience;
       break;
     }
 
@@ -246,6 +277,7 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
     }
     generation_ += generations_run;
     synchronise();
+    update_choice();
     stats_.wall_seconds = elapsed();
     if (on_sync) on_sync(record());
   }

@@ -13,13 +13,16 @@ std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t size) {
 
 nlohmann::json config_json(const EvolveConfig& c) {
   // Only what shapes the search; the stop conditions and threads may change on resume.
-  return {{"nodes", c.nodes},
+  nlohmann::json j = {{"nodes", c.nodes},
           {"islands", c.islands},
           {"offspring", c.offspring},
           {"mutation_rate", c.mutation_rate},
           {"sync_interval", c.sync_interval},
           {"seed", c.seed},
           {"parsimony", c.parsimony}};
+  // Only when on, so that checkpoints of earlier versions still resume.
+  if (c.select_on_heldout) j["select_on_heldout"] = true;
+  return j;
 }
 
 }  // namespace
@@ -32,6 +35,15 @@ std::uint64_t Evolution::training_fingerprint() const {
       h = fnv(h, c.data, c.total() * c.elemSize());
     }
   }
+  // Held-out pixels and the pooling rule change the fitness; a set without them hashes as before.
+  for (const CodedMask& m : set_.validation_masks) {
+    h = fnv(h, m.object_bits.data(), m.object_bits.size() * sizeof(std::uint64_t));
+    h = fnv(h, m.background_bits.data(), m.background_bits.size() * sizeof(std::uint64_t));
+  }
+  if (set_.pooling != Pooling::kPooled) {
+    const int pooling = static_cast<int>(set_.pooling);
+    h = fnv(h, &pooling, sizeof pooling);
+  }
   return h;
 }
 
@@ -42,7 +54,7 @@ nlohmann::json Evolution::checkpoint() const {
     islands.push_back(
         {{"genome", genome_to_json(island.parent.genome, {})}, {"rng", {s[0], s[1], s[2], s[3]}}});
   }
-  return {{"format", "cgpip-checkpoint"},
+  nlohmann::json j = {{"format", "cgpip-checkpoint"},
           {"version", 1},
           {"config", config_json(config_)},
           {"training_fingerprint", training_fingerprint()},
@@ -55,6 +67,12 @@ nlohmann::json Evolution::checkpoint() const {
             {"computed_nodes", stats_.computed_nodes},
             {"reused_nodes", stats_.reused_nodes}}},
           {"islands", islands}};
+  if (selecting()) {
+    j["chosen"] = {{"genome", genome_to_json(chosen_.genome, {})},
+                   {"evaluations", chosen_at_},
+                   {"syncs_since", syncs_since_choice_}};
+  }
+  return j;
 }
 
 void Evolution::restore(const nlohmann::json& j, const std::string& origin) {
@@ -96,6 +114,15 @@ void Evolution::restore(const nlohmann::json& j, const std::string& origin) {
     stats_.reused_nodes = js.at("reused_nodes").get<std::int64_t>();
     stats_.wall_seconds = elapsed_before_;
     best_ = islands_[static_cast<std::size_t>(best_island())].parent;
+    chosen_ = best_;
+    chosen_at_ = stats_.evaluations;
+    syncs_since_choice_ = 0;
+    if (selecting()) {
+      const auto& jc = j.at("chosen");
+      chosen_ = make_individual(genome_from_json(jc.at("genome"), origin + ": chosen genome").genome, counters);
+      chosen_at_ = jc.at("evaluations").get<std::int64_t>();
+      syncs_since_choice_ = jc.at("syncs_since").get<int>();
+    }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(origin + ": malformed checkpoint (" + std::string(e.what()) + ")");
   }

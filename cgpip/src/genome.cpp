@@ -268,16 +268,10 @@ T field(const nlohmann::json& j, const char* key, const std::string& where) {
   return v.get<T>();
 }
 
-}  // namespace
-
-LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin) {
-  if (!j.is_object()) throw InputError(origin + ": a genome must be a JSON object");
-  if (j.value("format", std::string()) != "cgpip-genome")
-    throw InputError(origin + ": 'format' must be \"cgpip-genome\"");
-  if (field<int>(j, "version", origin) != 1)
-    throw InputError(origin + ": unsupported genome 'version' (this tool reads version 1)");
+// The genotype fields of a genome or committee member: nodes, output, threshold.
+Genome genome_body_from_json(const nlohmann::json& j, const std::string& origin) {
   if (!j.contains("nodes") || !j["nodes"].is_array()) throw InputError(origin + ": 'nodes' must be an array");
-  LoadedGenome out;
+  Genome genome;
   int index = 0;
   for (const auto& jn : j["nodes"]) {
     const std::string where = origin + ": node " + std::to_string(index);
@@ -302,23 +296,80 @@ LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin
     node.params.p2 = field<int>(jn, "p2", where);
     node.params.gabor_freq = field<int>(jn, "gabor_frequency", where);
     node.params.gabor_orient = field<int>(jn, "gabor_orientation", where);
-    out.genome.nodes.push_back(node);
+    genome.nodes.push_back(node);
     ++index;
   }
-  out.genome.output = field<int>(j, "output", origin);
+  genome.output = field<int>(j, "output", origin);
   const double threshold = field<double>(j, "threshold", origin);
   if (!(threshold >= kThresholdMin && threshold <= kThresholdMax))
     throw InputError(origin + ": threshold out of range [0, 255]");
-  out.genome.threshold = static_cast<float>(threshold);
-  validate(out.genome, origin);
+  genome.threshold = static_cast<float>(threshold);
+  validate(genome, origin);
+  return genome;
+}
+
+// A member's MCC, checked against its explicit 'inverted' flag.
+double member_mcc_from_json(const nlohmann::json& j, const std::string& origin) {
+  const double mcc = j.contains("mcc") ? field<double>(j, "mcc", origin) : 0.0;
+  if (j.contains("inverted") && j["inverted"].is_boolean() && j["inverted"].get<bool>() != (mcc < 0.0)) {
+    throw InputError(origin + ": 'inverted' contradicts the sign of 'mcc'");
+  }
+  return mcc;
+}
+
+void committee_from_json(const nlohmann::json& j, const std::string& origin, LoadedGenome& out) {
+  const std::string where = origin + ": committee";
+  if (!j.is_object()) throw InputError(where + " must be an object");
+  if (!j.contains("members") || !j["members"].is_array() || j["members"].empty())
+    throw InputError(where + ": 'members' must be a non-empty array (the members after the first)");
+  if (j["members"].size() > 63) throw InputError(where + ": at most 64 members");
+  int index = 1;
+  for (const auto& jm : j["members"]) {
+    const std::string at = where + " member " + std::to_string(index++);
+    if (!jm.is_object()) throw InputError(at + ": must be an object");
+    out.committee.push_back({genome_body_from_json(jm, at), member_mcc_from_json(jm, at)});
+  }
+  out.votes = field<int>(j, "votes", where);
+  if (out.votes < 1 || out.votes > out.members())
+    throw InputError(where + ": 'votes' must be in [1, " + std::to_string(out.members()) + "]");
+  out.committee_mcc = j.contains("mcc") ? field<double>(j, "mcc", where) : 0.0;
+}
+
+}  // namespace
+
+LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin) {
+  if (!j.is_object()) throw InputError(origin + ": a genome must be a JSON object");
+  if (j.value("format", std::string()) != "cgpip-genome")
+    throw InputError(origin + ": 'format' must be \"cgpip-genome\"");
+  const int version = field<int>(j, "version", origin);
+  if (version != 1 && version != 2)
+    throw InputError(origin + ": unsupported genome 'version' (this tool reads versions 1 and 2)");
+  LoadedGenome out;
+  out.genome = genome_body_from_json(j, origin);
   out.max_side = j.contains("max_side") ? field<int>(j, "max_side", origin) : 0;
   if (out.max_side < 0) throw InputError(origin + ": 'max_side' must not be negative");
   out.fitness = j.contains("fitness") ? field<double>(j, "fitness", origin) : 1.0;
-  out.mcc = j.contains("mcc") ? field<double>(j, "mcc", origin) : 0.0;
-  if (j.contains("inverted") && j["inverted"].is_boolean() && j["inverted"].get<bool>() != (out.mcc < 0.0)) {
-    throw InputError(origin + ": 'inverted' contradicts the sign of 'mcc'");
+  out.mcc = member_mcc_from_json(j, origin);
+  if (version == 2) {
+    if (!j.contains("committee")) throw InputError(origin + ": a version 2 genome needs a 'committee'");
+    committee_from_json(j["committee"], origin, out);
+  } else if (j.contains("committee")) {
+    throw InputError(origin + ": a 'committee' needs genome 'version' 2");
   }
   return out;
+}
+
+void add_committee_json(nlohmann::json& document, const LoadedGenome& filter) {
+  if (!filter.is_committee()) return;
+  nlohmann::json members = nlohmann::json::array();
+  for (const auto& m : filter.committee) {
+    nlohmann::json jm = genome_to_json(m.genome, {.mcc = m.mcc});
+    nlohmann::json body;
+    for (const char* key : {"nodes", "output", "threshold", "mcc", "inverted", "active_nodes"}) body[key] = jm[key];
+    members.push_back(std::move(body));
+  }
+  document["version"] = 2;
+  document["committee"] = {{"votes", filter.votes}, {"mcc", filter.committee_mcc}, {"members", members}};
 }
 
 LoadedGenome load_genome(const std::string& file) {

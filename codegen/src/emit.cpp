@@ -89,6 +89,11 @@ std::string provenance_comment(const cgpip::LoadedGenome& genome, const nlohmann
   c << "// Fitness " << number(genome.fitness) << ", training MCC " << number(genome.mcc);
   if (genome.inverted()) c << " (inverted: the object is where the output is at or below the threshold)";
   c << ".\n";
+  if (genome.is_committee()) {
+    c << "// A committee of " << genome.members() << " genomes (the first is described above): a pixel is object "
+      << "where at least " << genome.votes << " of them find it; committee training MCC "
+      << number(genome.committee_mcc) << ".\n";
+  }
   c << "// Working scale: max_side " << genome.max_side << (genome.max_side == 0 ? " (native size)" : "")
     << ".\n";
   if (doc.contains("training") && doc["training"].is_object()) {
@@ -125,6 +130,33 @@ std::string provenance_comment(const cgpip::LoadedGenome& genome, const nlohmann
   return c.str();
 }
 
+// The statements of one genome: one per active node, then the threshold (thresholdInv when
+// inverted, so the result always marks the object) and the return.
+void write_member_body(std::ostringstream& s, const cgpip::Phenotype& ph, bool inverted) {
+  const auto table = cgpip::function_table();
+  for (const auto& step : ph.steps) {
+    const cgpip::FunctionSpec& spec = table[static_cast<std::size_t>(step.function)];
+    s << "  icImage node" << step.node << " = ";
+    if (spec.input_move != cgpip::InputMove::kNone) {
+      s << "InputImages[" << step.channel << "];  // " << spec.name << ": "
+        << cgpip::kChannelNames[static_cast<std::size_t>(step.channel)] << "\n";
+      continue;
+    }
+    const MethodEntry* m = find_method(spec.name);
+    if (!m || m->method != spec.method || m->uses != spec.uses || m->arity != spec.arity) {
+      throw std::logic_error("cgpip-emit: icImage has no method matching function " + std::string(spec.name));
+    }
+    std::vector<std::string> args;
+    if (spec.arity == 2) args.push_back(operand(step.src1, ph));
+    for (auto& a : gene_arguments(step.params, spec.uses)) args.push_back(a);
+    // A 0-input function (CONST) takes its size from any image.
+    s << (spec.arity == 0 ? std::string("InputImages[0]") : operand(step.src0, ph)) << "." << spec.method
+      << "(" << join(args) << ");\n";
+  }
+  s << "  icImage out = " << operand(ph.output_slot, ph) << (inverted ? ".thresholdInv(" : ".threshold(")
+    << float_literal(ph.threshold) << ");\n  return out;\n";
+}
+
 }  // namespace
 
 bool is_valid_class_name(std::string_view name) {
@@ -135,6 +167,10 @@ bool is_valid_class_name(std::string_view name) {
   if (!std::all_of(name.begin(), name.end(), [&](char ch) { return alpha(ch) || digit(ch); })) return false;
   if (name.find("__") != std::string_view::npos) return false;
   if (name.size() > 1 && name[0] == '_' && name[1] >= 'A' && name[1] <= 'Z') return false;
+  // A committee's member functions are member0, member1, ...
+  if (name.size() > 6 && name.substr(0, 6) == "member" &&
+      std::all_of(name.begin() + 6, name.end(), [&](char ch) { return digit(ch); }))
+    return false;
   return std::find(std::begin(kReserved), std::end(kReserved), name) == std::end(kReserved);
 }
 
@@ -158,9 +194,9 @@ EmittedCpp emit_cpp(const cgpip::LoadedGenome& genome, const nlohmann::json& doc
         "--name '" + comment_text(class_name) +
         "' is not a usable C++ class name (an identifier, not a keyword or reserved name)");
   }
-  const auto table = cgpip::function_table();
   const cgpip::Phenotype ph = cgpip::decode(genome.genome);
-  const int active = static_cast<int>(ph.steps.size());
+  int active = static_cast<int>(ph.steps.size());
+  for (const auto& m : genome.committee) active += static_cast<int>(cgpip::decode(m.genome).steps.size());
   const std::string comment = provenance_comment(genome, document, class_name, source, active);
 
   EmittedCpp out;
@@ -170,34 +206,34 @@ EmittedCpp emit_cpp(const cgpip::LoadedGenome& genome, const nlohmann::json& doc
     << "  // The working scale the genome was evolved at (longer side, pixels; 0: native size).\n"
     << "  int maxSide() const override { return " << genome.max_side << "; }\n"
     << "  // 255 where the object is, 0 elsewhere, at the working scale.\n"
-    << "  icv::icImage runFilter() override;\n};\n";
+    << "  icv::icImage runFilter() override;\n";
+  if (genome.is_committee()) {
+    h << "\n private:\n  // The committee's members, each 255 where it finds the object.\n";
+    for (int k = 0; k < genome.members(); ++k) h << "  icv::icImage member" << k << "();\n";
+  }
+  h << "};\n";
   out.header = h.str();
 
   std::ostringstream s;
-  s << comment << "#include \"" << class_name << ".hpp\"\n\nusing icv::icImage;\n\n"
-    << "icImage " << class_name << "::runFilter() {\n";
-  for (const auto& step : ph.steps) {
-    const cgpip::FunctionSpec& spec = table[static_cast<std::size_t>(step.function)];
-    s << "  icImage node" << step.node << " = ";
-    if (spec.input_move != cgpip::InputMove::kNone) {
-      s << "InputImages[" << step.channel << "];  // " << spec.name << ": "
-        << cgpip::kChannelNames[static_cast<std::size_t>(step.channel)] << "\n";
-      continue;
+  s << comment << "#include \"" << class_name << ".hpp\"\n\nusing icv::icImage;\n\n";
+  if (!genome.is_committee()) {
+    s << "icImage " << class_name << "::runFilter() {\n";
+    write_member_body(s, ph, genome.inverted());
+    s << "}\n";
+  } else {
+    std::vector<std::string> calls;
+    for (int k = 0; k < genome.members(); ++k) {
+      const cgpip::CommitteeMember m = genome.member(k);
+      s << "icImage " << class_name << "::member" << k << "() {\n";
+      write_member_body(s, cgpip::decode(m.genome), m.inverted());
+      s << "}\n\n";
+      calls.push_back("member" + std::to_string(k) + "()");
     }
-    const MethodEntry* m = find_method(spec.name);
-    if (!m || m->method != spec.method || m->uses != spec.uses || m->arity != spec.arity) {
-      throw std::logic_error("cgpip-emit: icImage has no method matching function " + std::string(spec.name));
-    }
-    std::vector<std::string> args;
-    if (spec.arity == 2) args.push_back(operand(step.src1, ph));
-    for (auto& a : gene_arguments(step.params, spec.uses)) args.push_back(a);
-    // A 0-input function (CONST) takes its size from any image.
-    s << (spec.arity == 0 ? std::string("InputImages[0]") : operand(step.src0, ph)) << "." << spec.method
-      << "(" << join(args) << ");\n";
+    s << "icImage " << class_name << "::runFilter() {\n"
+      << "  // A committee of " << genome.members() << ": the object is where at least " << genome.votes
+      << " members find it.\n"
+      << "  return icImage::vote({" << join(calls) << "}, " << genome.votes << ");\n}\n";
   }
-  s << "  icImage out = " << operand(ph.output_slot, ph)
-    << (genome.inverted() ? ".thresholdInv(" : ".threshold(") << float_literal(ph.threshold)
-    << ");\n  return out;\n}\n";
   out.source = s.str();
 
   if (standalone) {
@@ -225,19 +261,22 @@ EmittedCpp emit_cpp(const cgpip::LoadedGenome& genome, const nlohmann::json& doc
   return out;
 }
 
-std::string emit_dot(const cgpip::LoadedGenome& genome, const std::string& graph_name) {
+namespace {
+
+// One member's active graph as Graphviz statements, its ids prefixed by `prefix`; marks the input
+// channels it reads in `used` and ends in a threshold node `<prefix>out`.
+std::string dot_member(const cgpip::Phenotype& ph, bool inverted, const std::string& prefix,
+                       std::vector<bool>& used) {
   const auto table = cgpip::function_table();
-  const cgpip::Phenotype ph = cgpip::decode(genome.genome);
-  auto name_of = [&ph](int slot) {
+  auto name_of = [&](int slot) {
     if (slot < cgpip::kNumChannels) return "in" + std::to_string(slot);
-    return "node" + std::to_string(ph.steps[static_cast<std::size_t>(slot - cgpip::kNumChannels)].node);
+    return prefix + "node" + std::to_string(ph.steps[static_cast<std::size_t>(slot - cgpip::kNumChannels)].node);
   };
-  std::vector<bool> used(cgpip::kNumChannels, false);
   std::ostringstream body;
   for (const auto& step : ph.steps) {
     const cgpip::FunctionSpec& spec = table[static_cast<std::size_t>(step.function)];
-    const std::string id = "node" + std::to_string(step.node);
-    std::string label = id + "\\n" + std::string(spec.name);
+    const std::string id = prefix + "node" + std::to_string(step.node);
+    std::string label = "node" + std::to_string(step.node) + "\\n" + std::string(spec.name);
     if (spec.input_move != cgpip::InputMove::kNone) {
       label += "\\n-> " + std::string(cgpip::kChannelNames[static_cast<std::size_t>(step.channel)]);
       used[static_cast<std::size_t>(step.channel)] = true;
@@ -257,6 +296,30 @@ std::string emit_dot(const cgpip::LoadedGenome& genome, const std::string& graph
     }
     body << "  " << id << " [label=\"" << label << "\"];\n";
   }
+  if (ph.output_slot < cgpip::kNumChannels) used[static_cast<std::size_t>(ph.output_slot)] = true;
+  body << "  " << prefix << "out [shape=doubleoctagon, label=\"object where\\n" << (inverted ? "<= " : "> ")
+       << float_text(ph.threshold) << "\"];\n  " << name_of(ph.output_slot) << " -> " << prefix << "out;\n";
+  return body.str();
+}
+
+}  // namespace
+
+std::string emit_dot(const cgpip::LoadedGenome& genome, const std::string& graph_name) {
+  std::vector<bool> used(cgpip::kNumChannels, false);
+  std::ostringstream body;
+  if (!genome.is_committee()) {
+    body << dot_member(cgpip::decode(genome.genome), genome.inverted(), "", used);
+  } else {
+    for (int k = 0; k < genome.members(); ++k) {
+      const cgpip::CommitteeMember m = genome.member(k);
+      const std::string prefix = "m" + std::to_string(k) + "_";
+      body << "  subgraph cluster_member" << k << " {\n  label=\"member " << k << "\";\n"
+           << dot_member(cgpip::decode(m.genome), m.inverted(), prefix, used) << "  }\n"
+           << "  " << prefix << "out -> vote;\n";
+    }
+    body << "  vote [shape=doubleoctagon, label=\"object where at least\\n" << genome.votes << " of "
+         << genome.members() << " agree\"];\n";
+  }
   std::ostringstream d;
   d << "// Active graph of a CGP-IP genome, generated by cgpip-emit " << cgpip::kVersion << ".\n"
     << "digraph \"" << comment_text(graph_name) << "\" {\n  rankdir=TB;\n"
@@ -266,10 +329,7 @@ std::string emit_dot(const cgpip::LoadedGenome& genome, const std::string& graph
       d << "  in" << c << " [shape=ellipse, label=\"" << cgpip::kChannelNames[static_cast<std::size_t>(c)]
         << "\"];\n";
   }
-  d << body.str();
-  d << "  out [shape=doubleoctagon, label=\"object where\\n"
-    << (genome.inverted() ? "<= " : "> ") << float_text(ph.threshold) << "\"];\n  " << name_of(ph.output_slot)
-    << " -> out;\n}\n";
+  d << body.str() << "}\n";
   return d.str();
 }
 

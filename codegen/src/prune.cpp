@@ -210,6 +210,41 @@ PruneResult prune(const cgpip::LoadedGenome& genome, const cgpip::TrainingSet& s
   return r;
 }
 
+PrunedFilter prune_filter(const cgpip::LoadedGenome& filter, const cgpip::TrainingSet& set,
+                          const PruneOptions& options) {
+  PrunedFilter out;
+  out.filter = filter;
+  for (int k = 0; k < filter.members(); ++k) {
+    const cgpip::CommitteeMember m = filter.member(k);
+    cgpip::LoadedGenome one;
+    one.genome = m.genome;
+    one.max_side = filter.max_side;
+    one.mcc = m.mcc;
+    one.fitness = k == 0 ? filter.fitness : cgpip::fitness_from_mcc(m.mcc);
+    PruneResult r = prune(one, set, options);
+    if (k == 0) {
+      out.filter.genome = r.genome;
+      out.filter.mcc = r.mcc_after;
+      out.filter.fitness = r.masks_identical ? filter.fitness : r.fitness_after;
+    } else {
+      out.filter.committee[static_cast<std::size_t>(k - 1)] = {r.genome, r.mcc_after};
+    }
+    out.active_before += r.active_before;
+    out.active_after += r.active_after;
+    out.masks_identical = out.masks_identical && r.masks_identical;
+    out.members.push_back(std::move(r));
+  }
+  if (filter.is_committee() && !out.masks_identical) {
+    // Some member's masks changed: the committee's training MCC is measured again.
+    const cgpip::DecodedFilter decoded(out.filter);
+    cgpip::Counts counts;
+    for (std::size_t i = 0; i < set.inputs.size(); ++i)
+      counts += cgpip::count_binary(decoded.run(set.inputs[i]), set.masks[i]);
+    out.filter.committee_mcc = cgpip::mcc(counts);
+  }
+  return out;
+}
+
 std::vector<cv::Mat> training_masks(const Genome& g, bool inverted, const cgpip::TrainingSet& set) {
   const cgpip::Phenotype ph = cgpip::decode(g);
   std::vector<cv::Mat> masks;

@@ -17,18 +17,13 @@ namespace {
 
 class GenomeFilter final : public Filter {
  public:
-  explicit GenomeFilter(cgpip::LoadedGenome genome)
-      : genome_(std::move(genome)), phenotype_(cgpip::decode(genome_.genome)) {}
-  int max_side() const override { return genome_.max_side; }
-  cv::Mat run(const cgpip::Channels& channels) const override {
-    const cv::Mat result = cgpip::run_phenotype(phenotype_, channels);
-    return genome_.inverted() ? (result <= phenotype_.threshold) : (result > phenotype_.threshold);
-  }
+  explicit GenomeFilter(const cgpip::LoadedGenome& genome) : filter_(genome) {}
+  int max_side() const override { return filter_.max_side(); }
+  cv::Mat run(const cgpip::Channels& channels) const override { return filter_.run(channels); }
   std::string kind() const override { return "genome"; }
 
  private:
-  cgpip::LoadedGenome genome_;
-  cgpip::Phenotype phenotype_;
+  cgpip::DecodedFilter filter_;
 };
 
 struct DlCloser {

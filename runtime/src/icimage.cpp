@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cgpip/evaluate.hpp"
 #include "cgpip/functions.hpp"
 #include "icv/method_registry.hpp"
 
@@ -48,6 +49,18 @@ icImage::icImage(cv::Mat image) : mat_(std::move(image)) {
   if (!mat_.empty() && mat_.type() != CV_32FC1) {
     throw std::invalid_argument("icImage: the image must be single-channel CV_32F");
   }
+}
+
+icImage icImage::vote(std::initializer_list<icImage> members, int needed) {
+  if (members.size() == 0) throw std::invalid_argument("icImage::vote: no members");
+  std::vector<cv::Mat> masks;
+  for (const icImage& m : members) {
+    require_same_size(members.begin()->mat_, m.mat_, "vote");
+    masks.push_back(m.mat_ != 0.0f);
+  }
+  cv::Mat votes;
+  cgpip::vote_masks(masks, needed).convertTo(votes, CV_32F);
+  return icImage(votes);
 }
 
 // clang-format off

@@ -36,6 +36,7 @@ struct Built {
   std::string run_err;
   int pruned_nodes_before = 0, pruned_nodes_after = 0;
   int pruned_mask_mismatches = 0;
+  bool committee_pruned_identical = true;
 };
 
 void write_file(const std::string& path, const std::string& text) {
@@ -109,6 +110,25 @@ Built build_all() {
     b.cases.push_back({"Pruned" + std::to_string(seed), pruned, "pruned"});
   }
 
+  // Committees of random members, some inverted, with every vote count; and pruned committees,
+  // whose members keep their training masks, so the vote keeps its own.
+  for (int seed = 201; seed <= 212; ++seed) {
+    cgpip::Rng grng(static_cast<std::uint64_t>(seed));
+    cgpip::LoadedGenome g;
+    const int members = seed % 2 ? 3 : 5;
+    g.genome = cgpip::random_genome(30, grng);
+    g.max_side = seed % 3 == 0 ? 0 : 160;
+    g.mcc = 0.4;
+    for (int k = 1; k < members; ++k) g.committee.push_back({cgpip::random_genome(30, grng), k % 2 ? -0.4 : 0.4});
+    g.votes = 1 + seed % members;
+    b.cases.push_back({"Committee" + std::to_string(seed), g, "committee"});
+    if (seed > 208 && g.max_side == 160) {
+      const auto r = icv::codegen::prune_filter(g, set, {});
+      b.committee_pruned_identical = b.committee_pruned_identical && r.masks_identical;
+      b.cases.push_back({"CommitteePruned" + std::to_string(seed), r.filter, "committee"});
+    }
+  }
+
   // Frames: synthetic ones of odd sizes, and real ones.
   {
     cv::Mat frame(71, 97, CV_8UC3);
@@ -129,6 +149,7 @@ Built build_all() {
     const Case& c = b.cases[k];
     nlohmann::json doc =
         cgpip::genome_to_json(c.genome.genome, {c.genome.max_side, c.genome.fitness, c.genome.mcc});
+    cgpip::add_committee_json(doc, c.genome);
     const auto code = icv::codegen::emit_cpp(c.genome, doc, c.name, c.name + ".json", false);
     write_file(dir / (c.name + ".hpp"), code.header);
     write_file(dir / (c.name + ".cpp"), code.source);
@@ -207,13 +228,14 @@ void expect_group_equal(const std::string& group) {
 
 // One test, so that ctest (one process per test) builds and compiles everything once.
 TEST(Equivalence, EmittedFiltersMatchTheInterpreter) {
-  for (const char* group : {"random", "function", "original", "pruned"}) {
+  for (const char* group : {"random", "function", "original", "pruned", "committee"}) {
     SCOPED_TRACE(group);
     expect_group_equal(group);
   }
   // Pruning kept the training masks of the random genomes and removed nodes from them.
   const Built& b = built();
   EXPECT_EQ(b.pruned_mask_mismatches, 0);
+  EXPECT_TRUE(b.committee_pruned_identical);
   EXPECT_LT(b.pruned_nodes_after, b.pruned_nodes_before) << "pruning removed nothing from 8 random genomes";
   std::cout << "[ info ] pruning: " << b.pruned_nodes_before << " -> " << b.pruned_nodes_after
             << " active nodes over 8 random genomes, " << b.training.size() << " training images\n";

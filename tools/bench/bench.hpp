@@ -2,6 +2,7 @@
 // gate the results. Every function returns or amends the report document of report.hpp.
 #pragma once
 
+#include <cgpip/committee.hpp>
 #include <atomic>
 #include <cgpip/dataset.hpp>
 #include <cgpip/fitness.hpp>
@@ -36,6 +37,10 @@ struct Protocol {
   int threads = 2;
   int max_side = 320;
   bool baselines = true;
+  // The search, as cgpip-evolve's flags of the same names; the defaults are cgpip-evolve's.
+  cgpip::CommitteeConfig committee;
+  cgpip::HoldoutConfig holdout;
+  cgpip::Pooling pooling = cgpip::kDefaultPooling;
 };
 
 struct Task {

@@ -50,21 +50,22 @@ std::string render_markdown(const nlohmann::json& report) {
     }
   } else {
     out +=
-        "| task | test MCC median [min, max] | train MCC | IoU | F1 | ms/frame | nodes | Otsu | channel box "
-        "| "
-        "random forest | gates |\n";
-    out += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| task | test MCC median [min, max] | estimate | train MCC | IoU | F1 | ms/frame | nodes | Otsu | "
+        "channel box | random forest | gates |\n";
+    out += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& t : report["tasks"]) {
       const std::string key = cell(t["key"].get<std::string>());
       if (t["status"] != "ok" || t["runs"].empty()) {
         out += "| " + key + " | **failed**: " + cell(t.value("error", "no run finished")) +
-               " | | | | | | | | | " + cell(gate_text(t)) + " |\n";
+               " | | | | | | | | | | " + cell(gate_text(t)) + " |\n";
         continue;
       }
       const auto& s = t["summary"];
       const auto& best = t["runs"][t["best_run"].get<std::size_t>()];
       out += "| " + key + " | " + fixed(s["test_mcc"]["median"]) + " [" + fixed(s["test_mcc"]["min"]) + ", " +
-             fixed(s["test_mcc"]["max"]) + "] | " + fixed(s["train_mcc"]["median"]) + " | " +
+             fixed(s["test_mcc"]["max"]) + "] | " +
+             (s.contains("heldout_mcc") ? fixed(s["heldout_mcc"]["median"]) : std::string("–")) + " | " +
+             fixed(s["train_mcc"]["median"]) + " | " +
              fixed(best["test"]["iou"]) + " | " + fixed(best["test"]["f1"]) + " | " +
              fixed(s["ms_per_frame"]["median"], 2) + " | " + std::to_string(best["pruned_nodes"].get<int>()) +
              " | " + maybe(baseline_mcc(t, "otsu")) + " | " + maybe(baseline_mcc(t, "channel-box")) + " | " +

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cgpip/baselines.hpp>
 #include <cgpip/evaluate.hpp>
-#include <cgpip/evolve.hpp>
+#include <cgpip/committee.hpp>
 #include <cgpip/genome.hpp>
 #include <chrono>
 #include <icv/prune.hpp>
@@ -75,7 +75,7 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
   const auto test = cgpip::load_pairs(task.test, task.max_side);
   cgpip::require_both_classes(train, "task " + task.key + ": the training pairs");
   nlohmann::json runs = nlohmann::json::array();
-  std::vector<double> test_mccs, train_mccs, ms;
+  std::vector<double> test_mccs, train_mccs, ms, heldout_mccs;
   for (const std::uint64_t seed : protocol.seeds) {
     if (options.interrupt && options.interrupt->load()) break;
     if (options.progress) options.progress(task.key + ": evolving, seed " + std::to_string(seed));
@@ -84,22 +84,27 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
     config.threads = protocol.threads;
     config.time_budget = protocol.time_budget;
     config.max_evals = protocol.max_evals;
-    const cgpip::TrainingSet set = cgpip::make_training_set(train, cgpip::AugmentConfig{}, seed);
-    cgpip::Evolution evolution(set, config);
+    const cgpip::TrainingSet set =
+        cgpip::make_training_set(train, cgpip::AugmentConfig{}, seed, protocol.holdout, protocol.pooling);
+    cgpip::CommitteeEvolution evolution(set, config, protocol.committee);
     nlohmann::json curve = nlohmann::json::array();
+    std::int64_t earlier_members = 0;  // evaluations of the members before the current one
+    int current_member = 0;
     evolution.run(
-        [&](const cgpip::SyncRecord& r) {
-          curve.push_back({r.evaluations, r.best_fitness});
+        [&](int member, const cgpip::SyncRecord& r) {
+          if (member != current_member) {
+            earlier_members = evolution.stats().evaluations - r.evaluations;
+            current_member = member;
+          }
+          curve.push_back({earlier_members + r.evaluations, r.best_fitness});
         },
         options.interrupt);
-    cgpip::LoadedGenome winner{evolution.best(), task.max_side, evolution.best_evaluation().fitness,
-                               evolution.best_evaluation().mcc};
+    const cgpip::LoadedGenome winner = evolution.result(task.max_side);
+    const auto estimate = evolution.estimate();
     // Pruned against the training images themselves (no augmentation): same masks, fewer nodes.
     const cgpip::TrainingSet plain = cgpip::make_training_set(train, cgpip::AugmentConfig{.copies = 0}, 0);
-    const auto pruned = icv::codegen::prune(winner, plain, {});
-    cgpip::LoadedGenome small = winner;
-    small.genome = pruned.genome;
-    small.mcc = pruned.mcc_after;
+    const auto pruned = icv::codegen::prune_filter(winner, plain, {});
+    const cgpip::LoadedGenome& small = pruned.filter;
     nlohmann::json rows = nlohmann::json::array();
     const cgpip::Counts train_counts = pooled_counts(small, train, nullptr, nullptr);
     const cgpip::Counts test_counts = pooled_counts(small, test, &rows, &task.test);
@@ -112,9 +117,12 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
     info.mcc = small.mcc;
     info.seed = seed;
     info.evaluations = evolution.stats().evaluations;
+    nlohmann::json genome = cgpip::genome_to_json(small.genome, info);
+    cgpip::add_committee_json(genome, small);
     runs.push_back({{"seed", seed},
                     {"evaluations", evolution.stats().evaluations},
                     {"seconds", evolution.stats().wall_seconds},
+                    {"members", small.members()},
                     {"active_nodes", pruned.active_before},
                     {"pruned_nodes", pruned.active_after},
                     {"train", metrics_json(train_counts)},
@@ -122,7 +130,13 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
                     {"ms_per_frame", ms_per_frame},
                     {"images", rows},
                     {"curve", curve},
-                    {"genome", cgpip::genome_to_json(small.genome, info)}});
+                    {"genome", genome}});
+    if (estimate.available) {
+      heldout_mccs.push_back(estimate.heldout_mcc);
+      runs.back()["estimate"] = {{"method", "held-out tiles"},
+                                 {"heldout_mcc", estimate.heldout_mcc},
+                                 {"error", estimate.heldout_mcc - cgpip::mcc(test_counts)}};
+    }
     test_mccs.push_back(cgpip::mcc(test_counts));
     train_mccs.push_back(cgpip::mcc(train_counts));
     ms.push_back(ms_per_frame);
@@ -136,6 +150,7 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
       {"runs", runs},
       {"summary",
        {{"test_mcc", spread(test_mccs)}, {"train_mcc", spread(train_mccs)}, {"ms_per_frame", spread(ms)}}}};
+  if (!heldout_mccs.empty()) out["summary"]["heldout_mcc"] = spread(heldout_mccs);
   // The run whose test MCC is the median (the lower middle one for an even count) stands for the task.
   std::vector<std::size_t> order(test_mccs.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -183,6 +198,12 @@ Suite load_suite(const fs::path& file) {
       pr.threads = p.value("threads", pr.threads);
       pr.max_side = p.value("max_side", pr.max_side);
       pr.baselines = p.value("baselines", pr.baselines);
+      pr.committee.members = p.value("committee", pr.committee.members);
+      pr.committee.votes = p.value("votes", pr.committee.votes);
+      pr.holdout.share = p.value("holdout", pr.holdout.share);
+      pr.holdout.tile = p.value("holdout_tile", pr.holdout.tile);
+      if (p.contains("pooling"))
+        pr.pooling = cgpip::pooling_from_string(p.at("pooling").get<std::string>(), where + ": protocol.pooling");
     }
   } catch (const nlohmann::json::exception& e) {
     throw cgpip::InputError(where + ": malformed protocol (" + e.what() + ")");
@@ -194,6 +215,12 @@ Suite load_suite(const fs::path& file) {
   }
   if (pr.threads < 0 || pr.max_side < 0)
     throw cgpip::InputError(where + ": protocol threads and max_side must be >= 0");
+  try {
+    cgpip::validate(pr.committee);
+    cgpip::validate(pr.holdout);
+  } catch (const cgpip::InputError& e) {
+    throw cgpip::InputError(where + ": protocol: " + e.what());
+  }
   if (!j.contains("tasks") || !j["tasks"].is_array() || j["tasks"].empty()) {
     throw cgpip::InputError(where + ": \"tasks\" must be a non-empty list");
   }

@@ -28,16 +28,48 @@ struct AugmentConfig {
 // One augmented copy of an 8-bit BGR image and its mask, drawn from rng.
 LabelledImage augment(const LabelledImage& li, const AugmentConfig& config, class Rng& rng);
 
+// How the per-image confusion counts become one training score.
+//  kPooled: the MCC of all pixels together (the close-up frame, with the most object pixels, dominates);
+//  kMean:   the mean of the images' MCCs;
+//  kMin:    the worst image's MCC.
+// Images without both classes (in the counted pixels) have no MCC and are left out of kMean/kMin.
+enum class Pooling { kPooled, kMean, kMin };
+inline constexpr Pooling kDefaultPooling = Pooling::kPooled;
+const char* to_string(Pooling p);
+// "pooled", "mean" or "min"; throws InputError naming `flag` otherwise.
+Pooling pooling_from_string(const std::string& text, const std::string& flag);
+
+// Pixels of the training images kept out of the fitness to judge candidates on: square tiles of
+// `tile` pixels (at the working scale), one tile in every 1/share, drawn from the seed in each
+// block of tiles so that the held-out pixels cover the whole image.
+struct HoldoutConfig {
+  double share = 0.0;  // 0: no held-out pixels; otherwise in (0, 0.5]
+  int tile = 32;
+};
+// Throws InputError naming the flag when a value is out of range.
+void validate(const HoldoutConfig& holdout);
+
 // The images the fitness is computed on: every training image (and its augmented copies) as the
 // 7 channels plus its mask.
 struct TrainingSet {
   std::vector<Channels> inputs;
-  std::vector<cv::Mat> masks;
+  std::vector<cv::Mat> masks;          // the pixels the fitness counts (held-out tiles are don't care)
   std::vector<CodedMask> coded_masks;  // masks[i] prepared for the fitness count (same order)
+  std::vector<CodedMask> validation_masks;  // the held-out pixels of each image; empty: none
   int originals = 0;                   // the first `originals` entries are the unaugmented images
+  Pooling pooling = Pooling::kPooled;
+  bool has_validation() const { return !validation_masks.empty(); }
 };
 TrainingSet make_training_set(const std::vector<LabelledImage>& images, const AugmentConfig& config,
-                              std::uint64_t seed);
+                              std::uint64_t seed, const HoldoutConfig& holdout = {},
+                              Pooling pooling = kDefaultPooling);
+
+// The held-out tile map of an image of `size`: 255 where a pixel is held out, 0 elsewhere.
+cv::Mat holdout_tiles(cv::Size size, const HoldoutConfig& holdout, std::uint64_t seed);
+
+// One score from per-image counts under a pooling rule: a signed MCC-like value in [-1, 1] whose
+// sign says whether the output is inverted.
+double pooled_score(const std::vector<Counts>& per_image, Pooling pooling);
 
 // The node outputs of one individual on every training image, by structural step key. Images are
 // immutable once computed, so offspring share them with their parent without copying.
@@ -49,10 +81,12 @@ struct EvalCounters {
 };
 
 struct Evaluation {
-  Counts counts;
-  double mcc = 0.0;
-  double fitness = 1.0;
+  Counts counts;        // all counted training pixels together
+  double mcc = 0.0;     // the training score under the set's pooling (pooled: the MCC of `counts`)
+  double fitness = 1.0;  // 1 - |mcc|
   int active_nodes = 0;
+  double validation_mcc = 0.0;      // the same score on the held-out pixels (0 without them)
+  double validation_fitness = 1.0;  // 1 - validation_mcc in the sign of mcc
 };
 
 // Evaluates a phenotype on the set. Node outputs found in `parent` (may be null) are reused;
@@ -63,9 +97,31 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
 // The phenotype's output image (before the threshold) on one frame's channels.
 cv::Mat run_phenotype(const Phenotype& ph, const Channels& channels);
 
-// Applies a genome to an 8-bit image exactly as every consumer does: shrink to the genome's working
-// scale, run, threshold (inverted when the genome's MCC is negative), and return a 0/255 mask at
-// the image's own size (nearest neighbour).
+// A member's 0/255 mask: its output above the threshold (at or below it when inverted).
+cv::Mat threshold_output(const cv::Mat& output, float threshold, bool inverted);
+
+// The committee's vote: 255 where at least `needed` of the 0/255 masks are non-zero, 0 elsewhere.
+// Emitted committees call the same function (icImage::vote), so they give the same masks.
+cv::Mat vote_masks(const std::vector<cv::Mat>& masks, int needed);
+
+// A filter decoded once: every member's phenotype, its inversion, and the votes needed.
+class DecodedFilter {
+ public:
+  explicit DecodedFilter(const LoadedGenome& filter);
+  // 7 channels at the working scale in, the 0/255 CV_8U mask at that scale out.
+  cv::Mat run(const Channels& channels) const;
+  int max_side() const { return max_side_; }
+
+ private:
+  std::vector<Phenotype> phenotypes_;
+  std::vector<bool> inverted_;
+  int votes_ = 1;
+  int max_side_ = 0;
+};
+
+// Applies a genome (or committee) to an 8-bit image exactly as every consumer does: shrink to the
+// genome's working scale, run, threshold (inverted when the genome's MCC is negative), vote when it
+// is a committee, and return a 0/255 mask at the image's own size (nearest neighbour).
 cv::Mat apply_filter(const LoadedGenome& genome, const cv::Mat& image_bgr8);
 
 }  // namespace cgpip

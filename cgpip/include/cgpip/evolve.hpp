@@ -27,6 +27,12 @@ struct EvolveConfig {
   double time_budget = 0.0;     // seconds; 0: no limit
   double target_fitness = 0.0;  // stop once the best fitness is at most this
   bool parsimony = true;        // among equally fit individuals prefer fewer active nodes
+  // With held-out pixels in the training set: the result is the synchronisation champion that
+  // scores best on them (early stopping), not the last champion.
+  bool select_on_heldout = false;
+  // With select_on_heldout: stop once that choice has not changed for this many synchronisations
+  // (0: never).
+  int patience = 0;
 };
 
 // Throws InputError naming the flag when a value is out of range.
@@ -39,6 +45,11 @@ struct SyncRecord {
   double best_mcc = 0.0;
   int active_nodes = 0;
   double elapsed = 0.0;
+  bool has_validation = false;     // the training set holds out pixels
+  double best_validation_mcc = 0.0;   // the champion's score on them
+  double chosen_mcc = 0.0;            // the chosen genome's training score
+  double chosen_validation_mcc = 0.0; // ... and its score on the held-out pixels
+  std::int64_t chosen_evaluations = 0;  // evaluations done when it was chosen
 };
 
 struct EvolveStats {
@@ -53,7 +64,7 @@ struct EvolveStats {
   }
 };
 
-enum class StopReason { kMaxEvals, kTimeBudget, kTargetFitness, kInterrupted };
+enum class StopReason { kMaxEvals, kTimeBudget, kTargetFitness, kInterrupted, kPatience };
 const char* to_string(StopReason r);
 
 class Evolution {
@@ -67,8 +78,14 @@ class Evolution {
   // Runs until a stop condition; `interrupt` (may be null) is polled every generation.
   StopReason run(const SyncCallback& on_sync, const std::atomic<bool>* interrupt = nullptr);
 
-  const Genome& best() const { return best_.genome; }
-  const Evaluation& best_evaluation() const { return best_.eval; }
+  // The result: the best genome on the training pixels; with select_on_heldout (and held-out
+  // pixels) the synchronisation champion that scored best on the held-out pixels.
+  const Genome& best() const { return chosen().genome; }
+  const Evaluation& best_evaluation() const { return chosen().eval; }
+  // The current champion on the training pixels (the islands' parent after the last sync).
+  const Genome& champion() const { return best_.genome; }
+  const Evaluation& champion_evaluation() const { return best_.eval; }
+  std::int64_t chosen_at_evaluations() const { return chosen_at_; }
   const EvolveStats& stats() const { return stats_; }
   std::int64_t generation() const { return generation_; }
   const EvolveConfig& config() const { return config_; }
@@ -103,11 +120,17 @@ class Evolution {
   int best_island() const;
   void synchronise();
   int offspring_allowed(int island_index, std::int64_t generation_offset) const;
+  bool selecting() const { return set_.has_validation() && config_.select_on_heldout; }
+  const Individual& chosen() const { return selecting() ? chosen_ : best_; }
+  void update_choice();
 
   const TrainingSet& set_;
   EvolveConfig config_;
   std::vector<Island> islands_;
   Individual best_;
+  Individual chosen_;                // with held-out pixels: the champion best on them so far
+  std::int64_t chosen_at_ = 0;       // evaluations done when chosen_ was taken
+  int syncs_since_choice_ = 0;       // synchronisations since chosen_ last changed
   EvolveStats stats_;
   std::int64_t generation_ = 0;
   std::int64_t epoch_start_evaluations_ = 0;

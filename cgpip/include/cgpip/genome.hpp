@@ -82,15 +82,46 @@ struct GenomeInfo {
 
 nlohmann::json genome_to_json(const Genome& g, const GenomeInfo& info);
 
-// Reads a genome JSON document; throws InputError naming `origin` and the problem.
+// A further member of a committee: a genome evolved apart and its training MCC (negative: its
+// output is inverted).
+struct CommitteeMember {
+  Genome genome;
+  double mcc = 0.0;
+  bool inverted() const { return mcc < 0.0; }
+  bool operator==(const CommitteeMember&) const = default;
+};
+
+// A filter as the tools read it: one genome, or a committee whose first member is `genome` (with
+// its own fitness and MCC) and whose further members are `committee`. A committee's mask is object
+// where at least `votes` of its members' masks are.
 struct LoadedGenome {
   Genome genome;
   int max_side = 0;
   double fitness = 1.0;
   double mcc = 0.0;
+  std::vector<CommitteeMember> committee;  // empty: a single genome
+  int votes = 1;
+  double committee_mcc = 0.0;  // the committee's training MCC (informative)
   bool inverted() const { return mcc < 0.0; }
+  bool is_committee() const { return !committee.empty(); }
+  int members() const { return 1 + static_cast<int>(committee.size()); }
+  // Member k (0: the first) as a genome and its MCC.
+  CommitteeMember member(int k) const {
+    return k == 0 ? CommitteeMember{genome, mcc} : committee[static_cast<std::size_t>(k - 1)];
+  }
+  // The training MCC to report: the committee's, or the genome's.
+  double training_mcc() const { return is_committee() ? committee_mcc : mcc; }
 };
+// The votes a committee of n members needs by default: more than half.
+inline int majority(int members) { return members / 2 + 1; }
+
+// Reads a genome JSON document (version 1: one genome; version 2: a committee); throws
+// InputError naming `origin` and the problem.
 LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin);
 LoadedGenome load_genome(const std::string& file);
+
+// Adds the committee of `filter` to a genome document written by genome_to_json for its first
+// member: "version" 2 and a "committee" object (docs/genome-format.md). No change for one genome.
+void add_committee_json(nlohmann::json& document, const LoadedGenome& filter);
 
 }  // namespace cgpip

@@ -37,6 +37,17 @@ struct PruneResult {
 PruneResult prune(const cgpip::LoadedGenome& genome, const cgpip::TrainingSet& set,
                   const PruneOptions& options);
 
+// A filter pruned member by member. Each member keeps its own masks (or stays within the tolerance
+// of its own fitness), so a committee's vote keeps its masks too when they are all identical.
+struct PrunedFilter {
+  cgpip::LoadedGenome filter;
+  std::vector<PruneResult> members;  // in member order (one for a single genome)
+  int active_before = 0, active_after = 0;  // summed over the members
+  bool masks_identical = true;
+};
+PrunedFilter prune_filter(const cgpip::LoadedGenome& filter, const cgpip::TrainingSet& set,
+                          const PruneOptions& options);
+
 // The 0/255 masks of a genome on the set's images, as apply_filter computes them.
 std::vector<cv::Mat> training_masks(const cgpip::Genome& g, bool inverted, const cgpip::TrainingSet& set);
 

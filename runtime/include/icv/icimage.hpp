@@ -16,6 +16,7 @@
 #pragma once
 
 #include <array>
+#include <initializer_list>
 #include <opencv2/core.hpp>
 
 namespace icv {
@@ -180,6 +181,11 @@ class icImage {
   icImage localStd(int p1, int p2) const;
   // DISTANCE_TRANSFORM: L2 distance (mask 5) to the nearest pixel with x <= p0; rows + cols if none
   icImage distanceTransform(float p0) const;
+
+  // A committee's vote (not a CGP function): 255 where at least `needed` of the images are
+  // non-zero, 0 elsewhere; the same as the interpreter's vote (cgpip::vote_masks). The images must
+  // have one size (std::invalid_argument otherwise).
+  static icImage vote(std::initializer_list<icImage> members, int needed);
 
  private:
   cv::Mat mat_;

@@ -1,0 +1,171 @@
+#include "cgpip/committee.hpp"
+
+#include <algorithm>
+
+namespace cgpip {
+
+void validate(const CommitteeConfig& c) {
+  if (c.members < 1 || c.members > 64) throw InputError("--committee must be in [1, 64]");
+  if (c.votes < 0 || c.votes > c.members)
+    throw InputError("--votes must be in [1, --committee] (or 0: more than half)");
+}
+
+std::uint64_t member_seed(std::uint64_t seed, int member) {
+  if (member == 0) return seed;
+  Rng r(seed ^ (0x434f4d4dULL * static_cast<std::uint64_t>(member)));
+  return r.next();
+}
+
+CommitteeEvolution::CommitteeEvolution(const TrainingSet& set, EvolveConfig config, CommitteeConfig committee)
+    : set_(set), config_(config), committee_(committee) {
+  validate(config_);
+  validate(committee_);
+  start_member(0);
+}
+
+EvolveConfig CommitteeEvolution::member_config(int member) const {
+  EvolveConfig c = config_;
+  c.seed = member_seed(config_.seed, member);
+  const int left = committee_.members - member;
+  if (config_.max_evals >= 0) {
+    // An equal share; the first members take the remainder.
+    const std::int64_t share = config_.max_evals / committee_.members;
+    const std::int64_t extra = config_.max_evals % committee_.members;
+    c.max_evals = share + (member < extra ? 1 : 0);
+  }
+  if (config_.time_budget > 0) {
+    // What is left, shared by the members still to run (a member that stopped early leaves its time).
+    c.time_budget = std::max(1e-3, (config_.time_budget - elapsed_before_) / left);
+  }
+  return c;
+}
+
+void CommitteeEvolution::start_member(int member) {
+  evolutions_.push_back(std::make_unique<Evolution>(set_, member_config(member)));
+  finished_.push_back(false);
+}
+
+StopReason CommitteeEvolution::run(const SyncCallback& on_sync, const std::atomic<bool>* interrupt) {
+  StopReason reason = StopReason::kMaxEvals;
+  for (;;) {
+    const int member = static_cast<int>(evolutions_.size()) - 1;
+    Evolution& evolution = *evolutions_.back();
+    if (!finished_.back()) {
+      reason = evolution.run([&](const SyncRecord& r) {
+        if (on_sync) on_sync(member, r);
+      }, interrupt);
+      if (reason == StopReason::kInterrupted) return reason;
+      finished_.back() = true;
+      elapsed_before_ += evolution.stats().wall_seconds;
+    }
+    if (member + 1 >= committee_.members) return reason;
+    start_member(member + 1);
+  }
+}
+
+EvolveStats CommitteeEvolution::stats() const {
+  EvolveStats total;
+  for (const auto& e : evolutions_) {
+    const EvolveStats& s = e->stats();
+    total.evaluations += s.evaluations;
+    total.evaluated += s.evaluated;
+    total.skipped_identical += s.skipped_identical;
+    total.computed_nodes += s.computed_nodes;
+    total.reused_nodes += s.reused_nodes;
+    total.wall_seconds += s.wall_seconds;
+  }
+  return total;
+}
+
+std::int64_t CommitteeEvolution::generations() const {
+  std::int64_t g = 0;
+  for (const auto& e : evolutions_) g += e->generation();
+  return g;
+}
+
+LoadedGenome CommitteeEvolution::result(int max_side) const {
+  LoadedGenome out;
+  out.max_side = max_side;
+  out.genome = first().best();
+  out.fitness = first().best_evaluation().fitness;
+  out.mcc = first().best_evaluation().mcc;
+  if (evolutions_.size() == 1) return out;
+  for (std::size_t k = 1; k < evolutions_.size(); ++k)
+    out.committee.push_back({evolutions_[k]->best(), evolutions_[k]->best_evaluation().mcc});
+  // An interrupted run keeps the votes asked for, as far as the members evolved so far allow.
+  out.votes = committee_.votes > 0 ? std::min(committee_.votes, out.members()) : majority(out.members());
+  const DecodedFilter filter(out);
+  Counts counts;
+  for (std::size_t i = 0; i < set_.inputs.size(); ++i) counts += count_binary(filter.run(set_.inputs[i]), set_.masks[i]);
+  out.committee_mcc = mcc(counts);
+  return out;
+}
+
+CommitteeEvolution::Estimate CommitteeEvolution::estimate() const {
+  Estimate e;
+  if (!set_.has_validation()) return e;
+  e.available = true;
+  if (evolutions_.size() == 1) {
+    e.heldout_mcc = first().best_evaluation().validation_mcc;
+    return e;
+  }
+  // The committee's mask on the held-out pixels, pooled as its members' fitness is.
+  const DecodedFilter filter(result(0));
+  std::vector<Counts> per_image;
+  for (std::size_t i = 0; i < set_.inputs.size(); ++i) {
+    cv::Mat votes;
+    filter.run(set_.inputs[i]).convertTo(votes, CV_32F);
+    per_image.push_back(count_thresholded(votes, 127.5f, set_.validation_masks[i]));
+  }
+  e.heldout_mcc = pooled_score(per_image, set_.pooling);
+  return e;
+}
+
+nlohmann::json CommitteeEvolution::checkpoint() const {
+  if (committee_.members == 1) return first().checkpoint();
+  nlohmann::json states = nlohmann::json::array();
+  for (const auto& e : evolutions_) states.push_back(e->checkpoint());
+  return {{"format", "cgpip-committee-checkpoint"},
+          {"version", 1},
+          {"members", committee_.members},
+          {"votes", committee_.votes},
+          {"finished", finished_},
+          {"elapsed_before", elapsed_before_},
+          {"states", states}};
+}
+
+void CommitteeEvolution::restore(const nlohmann::json& j, const std::string& origin) {
+  if (committee_.members == 1) {
+    if (j.is_object() && j.value("format", std::string()) == "cgpip-committee-checkpoint")
+      throw InputError(origin + ": the checkpoint is of a committee; give the same --committee");
+    evolutions_.front()->restore(j, origin);
+    return;
+  }
+  try {
+    if (!j.is_object() || j.value("format", std::string()) != "cgpip-committee-checkpoint" ||
+        j.value("version", 0) != 1) {
+      throw InputError(origin + ": not a committee checkpoint; give the same --committee as the run it was made by");
+    }
+    if (j.at("members").get<int>() != committee_.members || j.at("votes").get<int>() != committee_.votes)
+      throw InputError(origin + ": the checkpoint was made with another --committee or --votes");
+    const auto& states = j.at("states");
+    const auto finished = j.at("finished").get<std::vector<bool>>();
+    if (!states.is_array() || states.empty() || states.size() > static_cast<std::size_t>(committee_.members) ||
+        finished.size() != states.size()) {
+      throw InputError(origin + ": malformed committee checkpoint (members)");
+    }
+    evolutions_.clear();
+    finished_.clear();
+    elapsed_before_ = 0.0;
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      start_member(static_cast<int>(k));
+      evolutions_.back()->restore(states[k], origin + ": member " + std::to_string(k));
+      finished_.back() = finished[k];
+      if (finished[k]) elapsed_before_ += evolutions_.back()->stats().wall_seconds;
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(origin + ": malformed checkpoint (" + std::string(e.what()) + ")");
+  }
+}
+
+}  // namespace cgpip
