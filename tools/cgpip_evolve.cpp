@@ -98,7 +98,8 @@ constexpr double kPoorEstimate = 0.5;
 nlohmann::json generalisation_json(const cgpip::CommitteeEvolution& evolution) {
   const auto e = evolution.estimate();
   if (!e.available) return {{"method", "none"}};
-  return {{"method", "held-out tiles"}, {"heldout_mcc", e.heldout_mcc}, {"poor", e.heldout_mcc < kPoorEstimate}};
+  return {
+      {"method", "held-out tiles"}, {"heldout_mcc", e.heldout_mcc}, {"poor", e.heldout_mcc < kPoorEstimate}};
 }
 
 }  // namespace
@@ -109,7 +110,7 @@ int main(int argc, char** argv) {
   training.add_to(app);
   cgpip::EvolveConfig config;
   cgpip::AugmentConfig augment;
-  cgpip::HoldoutConfig holdout;
+  cgpip::HoldoutConfig holdout = cgpip::kDefaultHoldout;
   cgpip::CommitteeConfig committee;
   std::string pooling = cgpip::to_string(cgpip::kDefaultPooling);
   std::string out_file, log_file, stats_file, checkpoint_file, resume_file;
@@ -149,15 +150,19 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 128.0));
   app.add_option("--scale-jitter", augment.scale_jitter, "Augmented copies are also resized by 1 +- S")
       ->check(CLI::Range(0.0, 0.9));
-  app.add_option("--pooling", pooling,
-                 "How the training images' pixel counts become the fitness: pooled (one MCC over all pixels), "
-                 "mean (the mean of the images' MCCs) or min (the worst image's MCC)");
+  app.add_option(
+         "--pooling", pooling,
+         "How the training images' pixel counts become the fitness: pooled (one MCC over all pixels), "
+         "mean (the mean of the images' MCCs) or min (the worst image's MCC)")
+      ->capture_default_str();
   app.add_option("--holdout", holdout.share,
-                 "Share of each training image held out in tiles (0: none); the result is the "
-                 "synchronisation champion that scores best on them, and their MCC is the estimate")
-      ->check(CLI::Range(0.0, 0.5));
+                 "Share of each training image held out in tiles, kept out of the fitness (0: none); the "
+                 "filter's MCC on them is the estimate of its MCC on other frames")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
   app.add_option("--holdout-tile", holdout.tile, "Side of a held-out tile in pixels at the working scale")
-      ->check(CLI::Range(4, 4096));
+      ->check(CLI::Range(4, 4096))
+      ->capture_default_str();
   app.add_flag("--select-on-heldout", config.select_on_heldout,
                "With --holdout: the result is the synchronisation champion best on the held-out pixels "
                "(early stopping), not the last one");
@@ -168,7 +173,8 @@ int main(int argc, char** argv) {
   app.add_option("--committee", committee.members,
                  "Evolve N filters apart (their own seeds, the budget shared) and combine them by vote; "
                  "1: a single filter")
-      ->check(CLI::Range(1, 64));
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   app.add_option("--votes", committee.votes,
                  "With --committee: the members that must agree for a pixel to be object (0: more than half)")
       ->check(CLI::Range(0, 64));
@@ -283,20 +289,20 @@ int main(int argc, char** argv) {
 
     if (!stats_file.empty()) {
       nlohmann::json s = {{"evaluations", stats.evaluations},
-                                {"evaluated", stats.evaluated},
-                                {"skipped_identical", stats.skipped_identical},
-                                {"computed_nodes", stats.computed_nodes},
-                                {"reused_nodes", stats.reused_nodes},
-                                {"wall_seconds", stats.wall_seconds},
-                                {"evaluations_per_second", stats.evaluations_per_second()},
-                                {"generations", evolution.generations()},
-                                {"threads", config.threads},
-                                {"stop_reason", cgpip::to_string(reason)},
-                                {"best_fitness", best.fitness},
-                                {"best_mcc", result.training_mcc()},
-                                {"active_nodes", best.active_nodes},
-                                {"committee", result.members()},
-                                {"generalisation", estimate}};
+                          {"evaluated", stats.evaluated},
+                          {"skipped_identical", stats.skipped_identical},
+                          {"computed_nodes", stats.computed_nodes},
+                          {"reused_nodes", stats.reused_nodes},
+                          {"wall_seconds", stats.wall_seconds},
+                          {"evaluations_per_second", stats.evaluations_per_second()},
+                          {"generations", evolution.generations()},
+                          {"threads", config.threads},
+                          {"stop_reason", cgpip::to_string(reason)},
+                          {"best_fitness", best.fitness},
+                          {"best_mcc", result.training_mcc()},
+                          {"active_nodes", best.active_nodes},
+                          {"committee", result.members()},
+                          {"generalisation", estimate}};
       cgpip::write_file_atomically(stats_file, s.dump(2) + "\n");
     }
     if (!quiet) {

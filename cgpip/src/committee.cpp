@@ -51,9 +51,11 @@ StopReason CommitteeEvolution::run(const SyncCallback& on_sync, const std::atomi
     const int member = static_cast<int>(evolutions_.size()) - 1;
     Evolution& evolution = *evolutions_.back();
     if (!finished_.back()) {
-      reason = evolution.run([&](const SyncRecord& r) {
-        if (on_sync) on_sync(member, r);
-      }, interrupt);
+      reason = evolution.run(
+          [&](const SyncRecord& r) {
+            if (on_sync) on_sync(member, r);
+          },
+          interrupt);
       if (reason == StopReason::kInterrupted) return reason;
       finished_.back() = true;
       elapsed_before_ += evolution.stats().wall_seconds;
@@ -96,7 +98,8 @@ LoadedGenome CommitteeEvolution::result(int max_side) const {
   out.votes = committee_.votes > 0 ? std::min(committee_.votes, out.members()) : majority(out.members());
   const DecodedFilter filter(out);
   Counts counts;
-  for (std::size_t i = 0; i < set_.inputs.size(); ++i) counts += count_binary(filter.run(set_.inputs[i]), set_.masks[i]);
+  for (std::size_t i = 0; i < set_.inputs.size(); ++i)
+    counts += count_binary(filter.run(set_.inputs[i]), set_.masks[i]);
   out.committee_mcc = mcc(counts);
   return out;
 }
@@ -106,7 +109,8 @@ CommitteeEvolution::Estimate CommitteeEvolution::estimate() const {
   if (!set_.has_validation()) return e;
   e.available = true;
   if (evolutions_.size() == 1) {
-    e.heldout_mcc = first().best_evaluation().validation_mcc;
+    // In the direction the filter is read: an inverted filter's score is negated.
+    e.heldout_mcc = 1.0 - first().best_evaluation().validation_fitness;
     return e;
   }
   // The committee's mask on the held-out pixels, pooled as its members' fitness is.
@@ -144,14 +148,15 @@ void CommitteeEvolution::restore(const nlohmann::json& j, const std::string& ori
   try {
     if (!j.is_object() || j.value("format", std::string()) != "cgpip-committee-checkpoint" ||
         j.value("version", 0) != 1) {
-      throw InputError(origin + ": not a committee checkpoint; give the same --committee as the run it was made by");
+      throw InputError(origin +
+                       ": not a committee checkpoint; give the same --committee as the run it was made by");
     }
     if (j.at("members").get<int>() != committee_.members || j.at("votes").get<int>() != committee_.votes)
       throw InputError(origin + ": the checkpoint was made with another --committee or --votes");
     const auto& states = j.at("states");
     const auto finished = j.at("finished").get<std::vector<bool>>();
-    if (!states.is_array() || states.empty() || states.size() > static_cast<std::size_t>(committee_.members) ||
-        finished.size() != states.size()) {
+    if (!states.is_array() || states.empty() ||
+        states.size() > static_cast<std::size_t>(committee_.members) || finished.size() != states.size()) {
       throw InputError(origin + ": malformed committee checkpoint (members)");
     }
     evolutions_.clear();

@@ -286,8 +286,8 @@ DecodedFilter::DecodedFilter(const LoadedGenome& filter) : votes_(filter.votes),
 cv::Mat DecodedFilter::run(const Channels& channels) const {
   std::vector<cv::Mat> masks;
   for (std::size_t k = 0; k < phenotypes_.size(); ++k) {
-    masks.push_back(threshold_output(run_phenotype(phenotypes_[k], channels), phenotypes_[k].threshold,
-                                     inverted_[k]));
+    masks.push_back(
+        threshold_output(run_phenotype(phenotypes_[k], channels), phenotypes_[k].threshold, inverted_[k]));
   }
   return masks.size() == 1 ? masks.front() : vote_masks(masks, votes_);
 }

@@ -217,9 +217,10 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
     r.active_nodes = best_.eval.active_nodes;
     r.elapsed = elapsed();
     r.has_validation = set_.has_validation();
-    r.best_validation_mcc = best_.eval.validation_mcc;
+    // Held-out scores in the direction the filter is read (an inverted filter's are negated).
+    r.best_validation_mcc = 1.0 - best_.eval.validation_fitness;
     r.chosen_mcc = chosen().eval.mcc;
-    r.chosen_validation_mcc = chosen().eval.validation_mcc;
+    r.chosen_validation_mcc = 1.0 - chosen().eval.validation_fitness;
     r.chosen_evaluations = selecting() ? chosen_at_ : stats_.evaluations;
     return r;
   };

@@ -14,12 +14,12 @@ std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t size) {
 nlohmann::json config_json(const EvolveConfig& c) {
   // Only what shapes the search; the stop conditions and threads may change on resume.
   nlohmann::json j = {{"nodes", c.nodes},
-          {"islands", c.islands},
-          {"offspring", c.offspring},
-          {"mutation_rate", c.mutation_rate},
-          {"sync_interval", c.sync_interval},
-          {"seed", c.seed},
-          {"parsimony", c.parsimony}};
+                      {"islands", c.islands},
+                      {"offspring", c.offspring},
+                      {"mutation_rate", c.mutation_rate},
+                      {"sync_interval", c.sync_interval},
+                      {"seed", c.seed},
+                      {"parsimony", c.parsimony}};
   // Only when on, so that checkpoints of earlier versions still resume.
   if (c.select_on_heldout) j["select_on_heldout"] = true;
   return j;
@@ -55,18 +55,18 @@ nlohmann::json Evolution::checkpoint() const {
         {{"genome", genome_to_json(island.parent.genome, {})}, {"rng", {s[0], s[1], s[2], s[3]}}});
   }
   nlohmann::json j = {{"format", "cgpip-checkpoint"},
-          {"version", 1},
-          {"config", config_json(config_)},
-          {"training_fingerprint", training_fingerprint()},
-          {"generation", generation_},
-          {"elapsed", stats_.wall_seconds},
-          {"stats",
-           {{"evaluations", stats_.evaluations},
-            {"evaluated", stats_.evaluated},
-            {"skipped_identical", stats_.skipped_identical},
-            {"computed_nodes", stats_.computed_nodes},
-            {"reused_nodes", stats_.reused_nodes}}},
-          {"islands", islands}};
+                      {"version", 1},
+                      {"config", config_json(config_)},
+                      {"training_fingerprint", training_fingerprint()},
+                      {"generation", generation_},
+                      {"elapsed", stats_.wall_seconds},
+                      {"stats",
+                       {{"evaluations", stats_.evaluations},
+                        {"evaluated", stats_.evaluated},
+                        {"skipped_identical", stats_.skipped_identical},
+                        {"computed_nodes", stats_.computed_nodes},
+                        {"reused_nodes", stats_.reused_nodes}}},
+                      {"islands", islands}};
   if (selecting()) {
     j["chosen"] = {{"genome", genome_to_json(chosen_.genome, {})},
                    {"evaluations", chosen_at_},
@@ -119,7 +119,8 @@ void Evolution::restore(const nlohmann::json& j, const std::string& origin) {
     syncs_since_choice_ = 0;
     if (selecting()) {
       const auto& jc = j.at("chosen");
-      chosen_ = make_individual(genome_from_json(jc.at("genome"), origin + ": chosen genome").genome, counters);
+      chosen_ =
+          make_individual(genome_from_json(jc.at("genome"), origin + ": chosen genome").genome, counters);
       chosen_at_ = jc.at("evaluations").get<std::int64_t>();
       syncs_since_choice_ = jc.at("syncs_since").get<int>();
     }

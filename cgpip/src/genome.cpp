@@ -365,7 +365,8 @@ void add_committee_json(nlohmann::json& document, const LoadedGenome& filter) {
   for (const auto& m : filter.committee) {
     nlohmann::json jm = genome_to_json(m.genome, {.mcc = m.mcc});
     nlohmann::json body;
-    for (const char* key : {"nodes", "output", "threshold", "mcc", "inverted", "active_nodes"}) body[key] = jm[key];
+    for (const char* key : {"nodes", "output", "threshold", "mcc", "inverted", "active_nodes"})
+      body[key] = jm[key];
     members.push_back(std::move(body));
   }
   document["version"] = 2;

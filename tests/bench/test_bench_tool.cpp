@@ -1,6 +1,7 @@
 // cgpip-bench end to end: score and suite on the project's demo data, reports, gates, failures.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -134,6 +135,50 @@ TEST(BenchTool, TheSameSeedsGiveTheSameFigures) {
   EXPECT_EQ(a["tasks"][0]["runs"][0]["genome"], b["tasks"][0]["runs"][0]["genome"]);
   EXPECT_EQ(a["tasks"][0]["runs"][0]["test"], b["tasks"][0]["runs"][0]["test"]);
   EXPECT_FALSE(a["tasks"][0].contains("baselines"));
+}
+
+TEST(BenchTool, TheProtocolSetsTheSearchAndRunsReportTheEstimate) {
+  const Demo d = demo();
+  TempDir dir;
+  auto suite = nlohmann::json::parse(icv_test::slurp(write_suite(dir, d, false)));
+  suite["protocol"] = {{"max_evals", 900}, {"time_budget", 0},   {"seeds", {1}},
+                       {"threads", 2},     {"committee", 3},     {"pooling", "mean"},
+                       {"holdout", 0.25},  {"holdout_tile", 16}, {"baselines", false}};
+  std::ofstream(dir / "c.json") << suite.dump(2);
+  const auto r = run_tool("cgpip-bench",
+                          "suite " + q(dir / "c.json") + " --task teabox --json " + q(dir / "r.json") +
+                              " --markdown " + q(dir / "r.md"),
+                          dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto report = nlohmann::json::parse(icv_test::slurp(dir / "r.json"));
+  const auto& task = report["tasks"][0];
+  const auto& run = task["runs"][0];
+  EXPECT_EQ(run["members"], 3);
+  EXPECT_EQ(run["genome"]["version"], 2);
+  EXPECT_EQ(run["genome"]["committee"]["members"].size(), 2u);
+  ASSERT_TRUE(run.contains("estimate")) << run.dump();
+  const double heldout = run["estimate"]["heldout_mcc"].get<double>();
+  EXPECT_DOUBLE_EQ(run["estimate"]["error"].get<double>(), heldout - run["test"]["mcc"].get<double>());
+  EXPECT_DOUBLE_EQ(task["summary"]["heldout_mcc"]["median"].get<double>(), heldout);
+  // The estimate stands beside the test MCC in the table.
+  const std::string md = icv_test::slurp(dir / "r.md");
+  EXPECT_NE(md.find("| estimate |"), std::string::npos) << md;
+  char text[16];
+  std::snprintf(text, sizeof text, "%.3f", heldout);
+  EXPECT_NE(md.find(text), std::string::npos) << md;
+
+  for (const auto& [field, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"pooling", "average"}, {"committee", 0}, {"holdout", 0.9}, {"votes", 4}}) {
+    auto bad = suite;
+    bad["protocol"][field] = value;
+    std::ofstream(dir / "bad.json") << bad.dump(2);
+    const auto e =
+        run_tool("cgpip-bench", "suite " + q(dir / "bad.json") + " --json " + q(dir / "bad_r.json"), dir);
+    EXPECT_EQ(e.status, 2) << field << "\n" << e.err;
+    EXPECT_EQ(icv_test::count_lines(e.err), 1) << e.err;
+    EXPECT_NE(e.err.find("protocol"), std::string::npos) << e.err;
+    EXPECT_FALSE(fs::exists(dir / "bad_r.json"));
+  }
 }
 
 TEST(BenchTool, ScoreGenomeAndEmittedCppAlikeWithPerImageFigures) {

@@ -23,7 +23,8 @@ std::vector<cgpip::LabelledImage> scenes(int count) {
     cv::rectangle(image, cv::Rect(40 - 8 * i, 30, 12, 10), cv::Scalar(150, 150, 150), cv::FILLED);
     // Red speckles and sensor noise, so that no filter is perfect and every budget is spent.
     for (int k = 0; k < 8; ++k)
-      cv::circle(image, cv::Point(rng.uniform(0, 64), rng.uniform(0, 48)), 1, cv::Scalar(50, 50, 190), cv::FILLED);
+      cv::circle(image, cv::Point(rng.uniform(0, 64), rng.uniform(0, 48)), 1, cv::Scalar(50, 50, 190),
+                 cv::FILLED);
     cv::Mat noise(image.size(), CV_8UC3);
     rng.fill(noise, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(60));
     image += noise;
@@ -64,7 +65,8 @@ TEST(Pooling, MeanAndMinScoreEachImageAlike) {
   // An inverted output keeps its sign: the worst image is the least negative.
   const std::vector<cgpip::Counts> inverted{counts(0, 3000, 0, 1000), counts(10, 3950, 20, 20)};
   EXPECT_LT(cgpip::pooled_score(inverted, cgpip::Pooling::kMin), 0.0);
-  EXPECT_GT(cgpip::pooled_score(inverted, cgpip::Pooling::kMin), cgpip::pooled_score(inverted, cgpip::Pooling::kMean));
+  EXPECT_GT(cgpip::pooled_score(inverted, cgpip::Pooling::kMin),
+            cgpip::pooled_score(inverted, cgpip::Pooling::kMean));
 }
 
 TEST(Pooling, NamesRoundTripAndBadNamesNameTheFlag) {
@@ -164,7 +166,7 @@ TEST(Committee, SameSeedSameCommitteeForAnyThreadCount) {
   EXPECT_EQ(a.genome, b.genome);
   EXPECT_EQ(a.committee, b.committee);
   EXPECT_EQ(a.votes, 2);
-  EXPECT_EQ(one.stats().evaluations, 1500);  // the budget is shared, not multiplied
+  EXPECT_EQ(one.stats().evaluations, 1500);    // the budget is shared, not multiplied
   EXPECT_NE(a.committee[0].genome, a.genome);  // members evolve apart
 }
 
@@ -206,7 +208,8 @@ TEST(Committee, ApplyFilterVotesItsMembers) {
       one.mcc = filter.member(k).mcc;
       masks.push_back(cgpip::apply_filter(one, li.image));
     }
-    EXPECT_EQ(cv::norm(cgpip::apply_filter(filter, li.image), cgpip::vote_masks(masks, 3), cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(cgpip::apply_filter(filter, li.image), cgpip::vote_masks(masks, 3), cv::NORM_INF),
+              0.0);
   }
   EXPECT_GT(filter.committee_mcc, 0.5);  // a red box is not hard
 }

@@ -119,7 +119,8 @@ Built build_all() {
     g.genome = cgpip::random_genome(30, grng);
     g.max_side = seed % 3 == 0 ? 0 : 160;
     g.mcc = 0.4;
-    for (int k = 1; k < members; ++k) g.committee.push_back({cgpip::random_genome(30, grng), k % 2 ? -0.4 : 0.4});
+    for (int k = 1; k < members; ++k)
+      g.committee.push_back({cgpip::random_genome(30, grng), k % 2 ? -0.4 : 0.4});
     g.votes = 1 + seed % members;
     b.cases.push_back({"Committee" + std::to_string(seed), g, "committee"});
     if (seed > 208 && g.max_side == 160) {

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cgpip/baselines.hpp"
-#include "cgpip/evaluate.hpp"
 #include "cgpip/committee.hpp"
+#include "cgpip/evaluate.hpp"
 #include "common/cli.hpp"
 
 namespace {
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> datasets;
   cgpip::EvolveConfig config;
   cgpip::AugmentConfig augment;
-  cgpip::HoldoutConfig holdout;
+  cgpip::HoldoutConfig holdout = cgpip::kDefaultHoldout;
   std::string pooling = cgpip::to_string(cgpip::kDefaultPooling);
   int max_side = 320;
   double seconds = 60;
@@ -60,7 +60,8 @@ int main(int argc, char** argv) {
   app.add_option("--pooling", pooling, "pooled, mean or min: how per-image counts become the fitness");
   app.add_option("--holdout", holdout.share, "Share of tiles held out to choose the result on (0: none)");
   app.add_option("--holdout-tile", holdout.tile, "Held-out tile size in pixels");
-  app.add_flag("--select-on-heldout", config.select_on_heldout, "Choose the champion best on the held-out pixels");
+  app.add_flag("--select-on-heldout", config.select_on_heldout,
+               "Choose the champion best on the held-out pixels");
   app.add_option("--patience", config.patience, "Stop after N syncs without a better held-out score");
   app.add_flag("--no-parsimony", no_parsimony, "Disable the preference for shorter programs");
   app.add_flag("--curve", curve, "Also score the champion at 1k, 2k, 5k, 10k, 20k, 50k ... evaluations");
@@ -93,7 +94,8 @@ int main(int argc, char** argv) {
         evolution.run([&](const cgpip::SyncRecord& r) {
           if (!curve) return;
           while (r.evaluations >= next_mark) {
-            marks.push_back({next_mark, single({evolution.champion(), evolution.champion_evaluation().mcc}, max_side)});
+            marks.push_back(
+                {next_mark, single({evolution.champion(), evolution.champion_evaluation().mcc}, max_side)});
             next_mark = following_mark(next_mark);
           }
         });
@@ -130,7 +132,8 @@ int main(int argc, char** argv) {
             filter.votes = needed;
             by_votes.push_back(test_mcc(filter, test));
           }
-          for (int k = 0; k < filter.members(); ++k) singles.push_back(test_mcc(single(filter.member(k), max_side), test));
+          for (int k = 0; k < filter.members(); ++k)
+            singles.push_back(test_mcc(single(filter.member(k), max_side), test));
           r["committee_test_mcc"] = by_votes;
           r["member_test_mcc"] = singles;
         }

@@ -53,21 +53,17 @@ tests/perf/run_emitted_perf.sh "$build" "${EMIT_GENOME:-$out/throughput-1.json}"
 echo "== icv-run: four filters on a 640x480 stereo stream"
 tests/perf/run_icv_run_perf.sh "$build" "$out/icv-run"
 
-echo "== cgpip-bench: the ../shared suite, 60 s a task, one seed, two threads (baselines timed apart)"
+echo "== cgpip-bench: the ../shared suite, 20 s a task, seeds 1-3, two threads (baselines timed apart)"
 /usr/bin/time -f "suite wall %e s" "$bin/cgpip-bench" suite datasets/suites/shared.json --quiet \
   --json "$out/suite.json" --markdown "$out/suite.md" --junit "$out/suite.xml" --html "$out/suite.html" || true
 cat "$out/suite.md"
 python3 -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"suite: {len(r['tasks'])} tasks in {r['seconds']:.0f} s, of which baselines {r['baseline_seconds']:.0f} s\")" "$out/suite.json"
 
-echo "== stereo: SGBM and SGBM+WLS on aloe and motorcycle (native and 320 px), feature segmentation, one OpenCV thread"
-"$bin/stereo-bench" --shared ../shared --repeats 5 --threads 1 | tee "$out/stereo.md"
+echo "== cgpip-bench: the same at 60 s a task, seed 1 (more search must not overfit more)"
+"$bin/cgpip-bench" suite datasets/suites/shared.json --quiet --time-budget 60 --seeds 1 --no-baselines \
+  --json "$out/suite-60s.json" --markdown "$out/suite-60s.md" || true
+cat "$out/suite-60s.md"
 
-echo "== saliency: mean CC with human fixations on the MIT1003 sample, the i210 reference"
-if [ -d ../shared/datasets/mit1003-saliency-sample ]; then
-  "$bin/saliency-quality" --shared ../shared --json | tee "$out/saliency-quality.json"
-else
-  echo "bench: ../shared/datasets/mit1003-saliency-sample is absent; skipping the saliency CC table" >&2
-fi
-
-echo "== icv-autolearn on the simulated table scene (frames 0 and 10 learnt, 19 scored)"
-tests/perf/run_autolearn_bench.sh "$build" "$out" | tee "$out/autolearn.md"
+echo "== cgpip-bench: the check splits kept aside (datasets/suites/check.json), 20 s, seeds 1-3"
+"$bin/cgpip-bench" suite datasets/suites/check.json --quiet --json "$out/check.json" --markdown "$out/check.md" || true
+cat "$out/check.md"

@@ -235,8 +235,8 @@ TEST(SaliencyModel, BadAndDegenerateImages) {
   iterative.normalisation = sal::Normalisation::iterative;
   for (const sal::Model& m : {model, sal::Model{iterative}}) {
     for (const cv::Size size : {cv::Size(320, 240), cv::Size(640, 480), cv::Size(161, 97)}) {
-      for (const cv::Scalar colour : {cv::Scalar(90, 140, 200), cv::Scalar::all(90), cv::Scalar::all(0),
-                                      cv::Scalar::all(255), cv::Scalar(3, 250, 17)}) {
+      for (const cv::Scalar& colour : {cv::Scalar(90, 140, 200), cv::Scalar::all(90), cv::Scalar::all(0),
+                                       cv::Scalar::all(255), cv::Scalar(3, 250, 17)}) {
         EXPECT_EQ(max_of(m.compute(cv::Mat(size, CV_8UC3, colour))), 0.0) << size << " " << colour;
       }
     }

@@ -88,4 +88,19 @@ inline void write_synthetic_pair(const TempDir& dir, const std::string& stem, in
   cv::imwrite(dir / (stem + "_mask.png"), mask);
 }
 
+// Two synthetic pairs a.png and b.png in `dir`, as --train flags: `train` (solvable) and
+// `unsolvable` (masks swapped, so no filter is perfect and a run never stops at the target).
+struct TrainingPairs {
+  explicit TrainingPairs(const TempDir& dir) {
+    write_synthetic_pair(dir, "a", 0);
+    write_synthetic_pair(dir, "b", 30);
+    const auto pair = [&](const char* image, const char* mask) {
+      return "--train '" + dir / image + ":" + dir / mask + "'";
+    };
+    train = pair("a.png", "a_mask.png") + " " + pair("b.png", "b_mask.png");
+    unsolvable = pair("a.png", "b_mask.png") + " " + pair("b.png", "a_mask.png");
+  }
+  std::string train, unsolvable;
+};
+
 }  // namespace icv_test

@@ -12,15 +12,6 @@ using icv_test::TempDir;
 
 class EvolveTool : public ::testing::Test {
  protected:
-  void SetUp() override {
-    icv_test::write_synthetic_pair(dir, "a", 0);
-    icv_test::write_synthetic_pair(dir, "b", 30);
-    train = "--train '" + dir / "a.png" + ":" + dir / "a_mask.png" + "' --train '" + dir / "b.png" + ":" +
-            dir / "b_mask.png" + "'";
-    // Masks swapped: no filter is perfect, so a run never stops early at the target fitness.
-    unsolvable = "--train '" + dir / "a.png" + ":" + dir / "b_mask.png" + "' --train '" + dir / "b.png" +
-                 ":" + dir / "a_mask.png" + "'";
-  }
   // Expects exit status 2, a single line on stderr containing `fragment`, and no output file.
   void expect_usage_error(const std::string& tool, const std::string& args, const std::string& fragment,
                           const std::string& must_not_exist = "") {
@@ -33,7 +24,9 @@ class EvolveTool : public ::testing::Test {
     }
   }
   TempDir dir;
-  std::string train, unsolvable;
+  const icv_test::TrainingPairs pairs{dir};
+  const std::string& train = pairs.train;
+  const std::string& unsolvable = pairs.unsolvable;
 };
 
 TEST_F(EvolveTool, HelpVersionAndFunctionList) {

@@ -16,26 +16,22 @@ using icv_test::TempDir;
 
 class GeneraliseTool : public ::testing::Test {
  protected:
-  void SetUp() override {
-    icv_test::write_synthetic_pair(dir, "a", 0);
-    icv_test::write_synthetic_pair(dir, "b", 30);
-    train = "--train '" + dir / "a.png" + ":" + dir / "a_mask.png" + "' --train '" + dir / "b.png" + ":" +
-            dir / "b_mask.png" + "'";
-    // Masks swapped: no filter is perfect, so no member stops early at the target fitness.
-    unsolvable = "--train '" + dir / "a.png" + ":" + dir / "b_mask.png" + "' --train '" + dir / "b.png" +
-                 ":" + dir / "a_mask.png" + "'";
+  nlohmann::json json_file(const std::string& name) {
+    return nlohmann::json::parse(icv_test::slurp(dir / name));
   }
-  nlohmann::json json_file(const std::string& name) { return nlohmann::json::parse(icv_test::slurp(dir / name)); }
   TempDir dir;
-  std::string train, unsolvable;
+  const icv_test::TrainingPairs pairs{dir};
+  const std::string& train = pairs.train;
+  const std::string& unsolvable = pairs.unsolvable;
 };
 
 TEST_F(GeneraliseTool, CommitteeWithHeldOutTilesRecordsItsEstimate) {
   const std::string out = dir / "c.json";
   auto r = run_tool("cgpip-evolve",
-                    train + " --max-evals 1800 --seed 4 --committee 3 --pooling mean --holdout 0.25 "
-                            "--holdout-tile 8 --out " + out + " --stats " + dir / "s.json" + " --log " +
-                        dir / "log.jsonl",
+                    train +
+                        " --max-evals 1800 --seed 4 --committee 3 --pooling mean --holdout 0.25 "
+                        "--holdout-tile 8 --out " +
+                        out + " --stats " + dir / "s.json" + " --log " + dir / "log.jsonl",
                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto g = json_file("c.json");
@@ -86,8 +82,8 @@ TEST_F(GeneraliseTool, CommitteeWithHeldOutTilesRecordsItsEstimate) {
 TEST_F(GeneraliseTool, SameSeedSameCommitteeForOneAndTwoThreads) {
   for (const char* threads : {"1", "2"}) {
     const auto r = run_tool("cgpip-evolve",
-                            train + " --max-evals 900 --committee 3 --seed 6 --threads " + threads + " --out " +
-                                dir / (std::string("t") + threads + ".json"),
+                            train + " --max-evals 900 --committee 3 --seed 6 --threads " + threads +
+                                " --out " + dir / (std::string("t") + threads + ".json"),
                             dir);
     ASSERT_EQ(r.status, 0) << r.err;
   }
@@ -103,8 +99,9 @@ TEST_F(GeneraliseTool, KilledAndResumedCommitteeEndsWithTheUninterruptedOne) {
 
   // Killed once the second member has logged a synchronisation (an event, not a delay).
   const std::string ck = dir / "ck.json", log = dir / "killed.jsonl";
-  const std::string cmd = "exec '" + (icv_test::bin_dir() / "cgpip-evolve").string() + "' " + common + " --out " +
-                          dir / "killed.json" + " --checkpoint " + ck + " --log " + log + " >/dev/null 2>&1";
+  const std::string cmd = "exec '" + (icv_test::bin_dir() / "cgpip-evolve").string() + "' " + common +
+                          " --out " + dir / "killed.json" + " --checkpoint " + ck + " --log " + log +
+                          " >/dev/null 2>&1";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -129,9 +126,10 @@ TEST_F(GeneraliseTool, KilledAndResumedCommitteeEndsWithTheUninterruptedOne) {
   EXPECT_EQ(a["committee"]["members"], b["committee"]["members"]);
   EXPECT_EQ(a["evaluations"], b["evaluations"]);
   // A committee checkpoint does not resume a single-filter run.
-  r = run_tool("cgpip-evolve", unsolvable + " --max-evals 60000 --seed 8 --nodes 30 --resume " + ck + " --out " +
-                                   dir / "never.json",
-               dir);
+  r = run_tool(
+      "cgpip-evolve",
+      unsolvable + " --max-evals 60000 --seed 8 --nodes 30 --resume " + ck + " --out " + dir / "never.json",
+      dir);
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_EQ(icv_test::count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("--committee"), std::string::npos) << r.err;
@@ -155,19 +153,21 @@ TEST_F(GeneraliseTool, BadGeneralisationFlagsGetOneLineAndStatusTwo) {
   expect_error("--committee 0", "--committee");
   expect_error("--committee 65", "--committee");
   expect_error("--committee 3 --votes 4", "--votes");
-  expect_error("--select-on-heldout", "--select-on-heldout needs held-out pixels");
+  expect_error("--holdout 0 --select-on-heldout", "--select-on-heldout needs held-out pixels");
   expect_error("--holdout 0.25 --patience 3", "--patience needs --select-on-heldout");
   expect_error("--holdout 0.25 --select-on-heldout --patience -1", "--patience");
 }
 
 TEST_F(GeneraliseTool, OldGenomesStillLoadAndGiveTheSameMasks) {
-  // A version 1 genome as cgpip-evolve 0.x wrote it (no committee): object where R - G > 40.5 (between integer differences, away from float rounding).
+  // A version 1 genome as cgpip-evolve 0.x wrote it (no committee): object where R - G > 40.5 (between
+  // integer differences, away from float rounding).
   std::ofstream(dir / "old.json") << R"({"format":"cgpip-genome","version":1,
     "channels":["grey","R","G","B","H","S","V"],
     "nodes":[{"function":"SUB","in":[1,2],"p0":0.0,"p1":0,"p2":0,"gabor_frequency":0,"gabor_orientation":0}],
     "output":0,"threshold":40.5,"max_side":0,"fitness":0.1,"mcc":0.9,"inverted":false,
     "active_nodes":[0],"seed":1,"evaluations":8})";
-  const auto r = run_tool("cgpip-apply", dir / "old.json" + " " + dir / "a.png" + " --out " + dir / "old", dir);
+  const auto r =
+      run_tool("cgpip-apply", dir / "old.json" + " " + dir / "a.png" + " --out " + dir / "old", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const cv::Mat mask = cv::imread(dir / "old/a.png", cv::IMREAD_UNCHANGED);
   const cv::Mat image = cv::imread(dir / "a.png", cv::IMREAD_COLOR);

@@ -2,8 +2,8 @@
 // gate the results. Every function returns or amends the report document of report.hpp.
 #pragma once
 
-#include <cgpip/committee.hpp>
 #include <atomic>
+#include <cgpip/committee.hpp>
 #include <cgpip/dataset.hpp>
 #include <cgpip/fitness.hpp>
 #include <cstdint>
@@ -39,8 +39,9 @@ struct Protocol {
   bool baselines = true;
   // The search, as cgpip-evolve's flags of the same names; the defaults are cgpip-evolve's.
   cgpip::CommitteeConfig committee;
-  cgpip::HoldoutConfig holdout;
+  cgpip::HoldoutConfig holdout = cgpip::kDefaultHoldout;
   cgpip::Pooling pooling = cgpip::kDefaultPooling;
+  cgpip::AugmentConfig augment;
 };
 
 struct Task {

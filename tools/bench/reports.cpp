@@ -65,11 +65,11 @@ std::string render_markdown(const nlohmann::json& report) {
       out += "| " + key + " | " + fixed(s["test_mcc"]["median"]) + " [" + fixed(s["test_mcc"]["min"]) + ", " +
              fixed(s["test_mcc"]["max"]) + "] | " +
              (s.contains("heldout_mcc") ? fixed(s["heldout_mcc"]["median"]) : std::string("–")) + " | " +
-             fixed(s["train_mcc"]["median"]) + " | " +
-             fixed(best["test"]["iou"]) + " | " + fixed(best["test"]["f1"]) + " | " +
-             fixed(s["ms_per_frame"]["median"], 2) + " | " + std::to_string(best["pruned_nodes"].get<int>()) +
-             " | " + maybe(baseline_mcc(t, "otsu")) + " | " + maybe(baseline_mcc(t, "channel-box")) + " | " +
-             maybe(baseline_mcc(t, "random-forest")) + " | " + cell(gate_text(t)) + " |\n";
+             fixed(s["train_mcc"]["median"]) + " | " + fixed(best["test"]["iou"]) + " | " +
+             fixed(best["test"]["f1"]) + " | " + fixed(s["ms_per_frame"]["median"], 2) + " | " +
+             std::to_string(best["pruned_nodes"].get<int>()) + " | " + maybe(baseline_mcc(t, "otsu")) +
+             " | " + maybe(baseline_mcc(t, "channel-box")) + " | " + maybe(baseline_mcc(t, "random-forest")) +
+             " | " + cell(gate_text(t)) + " |\n";
     }
   }
   if (report.contains("gates")) {

@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <cgpip/baselines.hpp>
-#include <cgpip/evaluate.hpp>
 #include <cgpip/committee.hpp>
+#include <cgpip/evaluate.hpp>
 #include <cgpip/genome.hpp>
 #include <chrono>
 #include <icv/prune.hpp>
@@ -85,7 +85,7 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
     config.time_budget = protocol.time_budget;
     config.max_evals = protocol.max_evals;
     const cgpip::TrainingSet set =
-        cgpip::make_training_set(train, cgpip::AugmentConfig{}, seed, protocol.holdout, protocol.pooling);
+        cgpip::make_training_set(train, protocol.augment, seed, protocol.holdout, protocol.pooling);
     cgpip::CommitteeEvolution evolution(set, config, protocol.committee);
     nlohmann::json curve = nlohmann::json::array();
     std::int64_t earlier_members = 0;  // evaluations of the members before the current one
@@ -202,8 +202,11 @@ Suite load_suite(const fs::path& file) {
       pr.committee.votes = p.value("votes", pr.committee.votes);
       pr.holdout.share = p.value("holdout", pr.holdout.share);
       pr.holdout.tile = p.value("holdout_tile", pr.holdout.tile);
+      pr.augment.copies = p.value("augment", pr.augment.copies);
+      pr.augment.scale_jitter = p.value("scale_jitter", pr.augment.scale_jitter);
       if (p.contains("pooling"))
-        pr.pooling = cgpip::pooling_from_string(p.at("pooling").get<std::string>(), where + ": protocol.pooling");
+        pr.pooling =
+            cgpip::pooling_from_string(p.at("pooling").get<std::string>(), where + ": protocol.pooling");
     }
   } catch (const nlohmann::json::exception& e) {
     throw cgpip::InputError(where + ": malformed protocol (" + e.what() + ")");
@@ -215,6 +218,9 @@ Suite load_suite(const fs::path& file) {
   }
   if (pr.threads < 0 || pr.max_side < 0)
     throw cgpip::InputError(where + ": protocol threads and max_side must be >= 0");
+  if (pr.augment.copies < 0 || pr.augment.copies > 64 || pr.augment.scale_jitter < 0 ||
+      pr.augment.scale_jitter > 0.9)
+    throw cgpip::InputError(where + ": protocol augment must be in [0, 64] and scale_jitter in [0, 0.9]");
   try {
     cgpip::validate(pr.committee);
     cgpip::validate(pr.holdout);

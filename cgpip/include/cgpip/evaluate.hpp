@@ -34,7 +34,6 @@ LabelledImage augment(const LabelledImage& li, const AugmentConfig& config, clas
 //  kMin:    the worst image's MCC.
 // Images without both classes (in the counted pixels) have no MCC and are left out of kMean/kMin.
 enum class Pooling { kPooled, kMean, kMin };
-inline constexpr Pooling kDefaultPooling = Pooling::kPooled;
 const char* to_string(Pooling p);
 // "pooled", "mean" or "min"; throws InputError naming `flag` otherwise.
 Pooling pooling_from_string(const std::string& text, const std::string& flag);
@@ -49,20 +48,27 @@ struct HoldoutConfig {
 // Throws InputError naming the flag when a value is out of range.
 void validate(const HoldoutConfig& holdout);
 
+// The search's defaults, shared by cgpip-evolve and cgpip-bench suite; chosen by the measurements
+// in docs/benchmarks.md ("Filters that generalise"): the mean of the images' MCCs generalised
+// better than the pooled MCC, and a quarter of the pixels held out gives the estimate at no
+// measurable cost in test MCC.
+inline constexpr Pooling kDefaultPooling = Pooling::kMean;
+inline constexpr HoldoutConfig kDefaultHoldout{.share = 0.25, .tile = 32};
+
 // The images the fitness is computed on: every training image (and its augmented copies) as the
 // 7 channels plus its mask.
 struct TrainingSet {
   std::vector<Channels> inputs;
-  std::vector<cv::Mat> masks;          // the pixels the fitness counts (held-out tiles are don't care)
-  std::vector<CodedMask> coded_masks;  // masks[i] prepared for the fitness count (same order)
+  std::vector<cv::Mat> masks;               // the pixels the fitness counts (held-out tiles are don't care)
+  std::vector<CodedMask> coded_masks;       // masks[i] prepared for the fitness count (same order)
   std::vector<CodedMask> validation_masks;  // the held-out pixels of each image; empty: none
-  int originals = 0;                   // the first `originals` entries are the unaugmented images
+  int originals = 0;                        // the first `originals` entries are the unaugmented images
   Pooling pooling = Pooling::kPooled;
   bool has_validation() const { return !validation_masks.empty(); }
 };
 TrainingSet make_training_set(const std::vector<LabelledImage>& images, const AugmentConfig& config,
                               std::uint64_t seed, const HoldoutConfig& holdout = {},
-                              Pooling pooling = kDefaultPooling);
+                              Pooling pooling = Pooling::kPooled);
 
 // The held-out tile map of an image of `size`: 255 where a pixel is held out, 0 elsewhere.
 cv::Mat holdout_tiles(cv::Size size, const HoldoutConfig& holdout, std::uint64_t seed);
@@ -81,8 +87,8 @@ struct EvalCounters {
 };
 
 struct Evaluation {
-  Counts counts;        // all counted training pixels together
-  double mcc = 0.0;     // the training score under the set's pooling (pooled: the MCC of `counts`)
+  Counts counts;         // all counted training pixels together
+  double mcc = 0.0;      // the training score under the set's pooling (pooled: the MCC of `counts`)
   double fitness = 1.0;  // 1 - |mcc|
   int active_nodes = 0;
   double validation_mcc = 0.0;      // the same score on the held-out pixels (0 without them)

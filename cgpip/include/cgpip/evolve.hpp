@@ -45,10 +45,10 @@ struct SyncRecord {
   double best_mcc = 0.0;
   int active_nodes = 0;
   double elapsed = 0.0;
-  bool has_validation = false;     // the training set holds out pixels
-  double best_validation_mcc = 0.0;   // the champion's score on them
-  double chosen_mcc = 0.0;            // the chosen genome's training score
-  double chosen_validation_mcc = 0.0; // ... and its score on the held-out pixels
+  bool has_validation = false;          // the training set holds out pixels
+  double best_validation_mcc = 0.0;     // the champion's score on them (as read: inversion applied)
+  double chosen_mcc = 0.0;              // the chosen genome's training score
+  double chosen_validation_mcc = 0.0;   // ... and its score on the held-out pixels
   std::int64_t chosen_evaluations = 0;  // evaluations done when it was chosen
 };
 
@@ -128,9 +128,9 @@ class Evolution {
   EvolveConfig config_;
   std::vector<Island> islands_;
   Individual best_;
-  Individual chosen_;                // with held-out pixels: the champion best on them so far
-  std::int64_t chosen_at_ = 0;       // evaluations done when chosen_ was taken
-  int syncs_since_choice_ = 0;       // synchronisations since chosen_ last changed
+  Individual chosen_;           // with held-out pixels: the champion best on them so far
+  std::int64_t chosen_at_ = 0;  // evaluations done when chosen_ was taken
+  int syncs_since_choice_ = 0;  // synchronisations since chosen_ last changed
   EvolveStats stats_;
   std::int64_t generation_ = 0;
   std::int64_t epoch_start_evaluations_ = 0;

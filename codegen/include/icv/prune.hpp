@@ -41,7 +41,7 @@ PruneResult prune(const cgpip::LoadedGenome& genome, const cgpip::TrainingSet& s
 // of its own fitness), so a committee's vote keeps its masks too when they are all identical.
 struct PrunedFilter {
   cgpip::LoadedGenome filter;
-  std::vector<PruneResult> members;  // in member order (one for a single genome)
+  std::vector<PruneResult> members;         // in member order (one for a single genome)
   int active_before = 0, active_after = 0;  // summed over the members
   bool masks_identical = true;
 };
