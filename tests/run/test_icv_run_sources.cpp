@@ -2,6 +2,7 @@
 // frames, the DAVIS sequence with its masks, a video file, and a recording written and read back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <opencv2/videoio.hpp>
 
@@ -139,6 +140,38 @@ TEST(IcvRunSources, MasksOnRealIcubFramesEqualCgpipApplyAndTheOverlayVideoHasEve
   for (cv::Mat f; video.read(f); ++frames) EXPECT_EQ(f.size(), cv::Size(640, 480));
   EXPECT_EQ(frames, 30);
   EXPECT_FALSE(fs::exists(dir / ".overlay.tmp.mp4"));
+}
+
+TEST(IcvRunSources, ACommitteeGenomeGivesCgpipApplysMasks) {
+  fs::path data;
+  (void)demo_genome(data);
+  const fs::path committee =
+      evolved_genome("demo-committee", "--dataset " + q((data / "manifest.json").string()) +
+                                           " --max-evals 3000 --seed 2 --committee 3");
+  ASSERT_EQ(nlohmann::json::parse(icv_test::slurp(committee))["version"], 2);
+  TempDir dir;
+  const auto r =
+      run_tool("icv-run",
+               "--filter box=" + q(committee.string()) + " --source dir:" + q((data / "images").string()) +
+                   " --masks " + q(dir / "masks") + " --quiet",
+               dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::vector<fs::path> images;
+  for (const auto& e : fs::directory_iterator(data / "images")) images.push_back(e.path());
+  std::sort(images.begin(), images.end());
+  ASSERT_FALSE(images.empty());
+  std::string args;
+  for (const auto& p : images) args += " " + q(p.string());
+  ASSERT_EQ(run_tool("cgpip-apply", q(committee.string()) + args + " --out " + q(dir / "ref"), dir).status,
+            0);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const cv::Mat ours =
+        cv::imread(dir / cv::format("masks/box/%08d.png", static_cast<int>(i)), cv::IMREAD_UNCHANGED);
+    const cv::Mat ref = cv::imread(dir / ("ref/" + images[i].stem().string() + ".png"), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(ours.empty()) << i;
+    ASSERT_FALSE(ref.empty()) << images[i];
+    EXPECT_EQ(cv::countNonZero(ours != ref), 0) << images[i];
+  }
 }
 
 TEST(IcvRunSources, DavisBlackswanPerFrameMccOfAnEvolvedFilter) {
