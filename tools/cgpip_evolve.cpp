@@ -56,20 +56,12 @@ class ProgressLine {
   explicit ProgressLine(bool enabled) : enabled_(enabled) {}
   void update(int member, const cgpip::SyncRecord& r, const cgpip::EvolveConfig& c, int members) {
     if (!enabled_) return;
-    // A committee's members report their own counts: the run's are the sums.
-    if (static_cast<int>(members_.size()) <= member) members_.resize(static_cast<std::size_t>(member) + 1);
-    members_[static_cast<std::size_t>(member)] = r;
-    double evals = 0.0, elapsed = 0.0;
-    for (const auto& m : members_) {
-      evals += static_cast<double>(m.evaluations);
-      elapsed += m.elapsed;
-    }
+    const double evals = static_cast<double>(r.evaluations), elapsed = r.elapsed;  // the run's totals
     const double rate = elapsed > 0 ? evals / elapsed : 0.0;
     std::ostringstream s;
     s << "\r";
     if (members > 1) s << "member " << member + 1 << "/" << members << "  ";
-    s << static_cast<std::int64_t>(evals) << " evals  best MCC " << std::fixed << std::setprecision(4)
-      << r.best_mcc;
+    s << r.evaluations << " evals  best MCC " << std::fixed << std::setprecision(4) << r.best_mcc;
     if (r.has_validation) s << "  held-out MCC " << r.chosen_validation_mcc;
     s << "  " << std::setprecision(0) << rate << " evals/s";
     if (c.time_budget > 0) s << "  " << std::max(0.0, c.time_budget - elapsed) << " s left";
@@ -89,7 +81,6 @@ class ProgressLine {
  private:
   bool enabled_;
   bool shown_ = false;
-  std::vector<cgpip::SyncRecord> members_;
 };
 
 // Below this held-out MCC the closing summary warns that the filter is unlikely to generalise.

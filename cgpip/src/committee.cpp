@@ -51,9 +51,21 @@ StopReason CommitteeEvolution::run(const SyncCallback& on_sync, const std::atomi
     const int member = static_cast<int>(evolutions_.size()) - 1;
     Evolution& evolution = *evolutions_.back();
     if (!finished_.back()) {
+      // The members before this one, so that every record counts the whole run.
+      SyncRecord before;
+      for (std::size_t k = 0; k + 1 < evolutions_.size(); ++k) {
+        before.evaluations += evolutions_[k]->stats().evaluations;
+        before.generation += evolutions_[k]->generation();
+      }
       reason = evolution.run(
           [&](const SyncRecord& r) {
-            if (on_sync) on_sync(member, r);
+            if (!on_sync) return;
+            SyncRecord total = r;
+            total.evaluations += before.evaluations;
+            total.generation += before.generation;
+            total.chosen_evaluations += before.evaluations;
+            total.elapsed += elapsed_before_;
+            on_sync(member, total);
           },
           interrupt);
       if (reason == StopReason::kInterrupted) return reason;
@@ -85,7 +97,7 @@ std::int64_t CommitteeEvolution::generations() const {
   return g;
 }
 
-LoadedGenome CommitteeEvolution::result(int max_side) const {
+LoadedGenome CommitteeEvolution::members_filter(int max_side) const {
   LoadedGenome out;
   out.max_side = max_side;
   out.genome = first().best();
@@ -96,6 +108,12 @@ LoadedGenome CommitteeEvolution::result(int max_side) const {
     out.committee.push_back({evolutions_[k]->best(), evolutions_[k]->best_evaluation().mcc});
   // An interrupted run keeps the votes asked for, as far as the members evolved so far allow.
   out.votes = committee_.votes > 0 ? std::min(committee_.votes, out.members()) : majority(out.members());
+  return out;
+}
+
+LoadedGenome CommitteeEvolution::result(int max_side) const {
+  LoadedGenome out = members_filter(max_side);
+  if (!out.is_committee()) return out;
   const DecodedFilter filter(out);
   Counts counts;
   for (std::size_t i = 0; i < set_.inputs.size(); ++i)
@@ -114,7 +132,7 @@ CommitteeEvolution::Estimate CommitteeEvolution::estimate() const {
     return e;
   }
   // The committee's mask on the held-out pixels, pooled as its members' fitness is.
-  const DecodedFilter filter(result(0));
+  const DecodedFilter filter(members_filter(0));
   std::vector<Counts> per_image;
   for (std::size_t i = 0; i < set_.inputs.size(); ++i) {
     cv::Mat votes;

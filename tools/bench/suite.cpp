@@ -88,15 +88,9 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
         cgpip::make_training_set(train, protocol.augment, seed, protocol.holdout, protocol.pooling);
     cgpip::CommitteeEvolution evolution(set, config, protocol.committee);
     nlohmann::json curve = nlohmann::json::array();
-    std::int64_t earlier_members = 0;  // evaluations of the members before the current one
-    int current_member = 0;
     evolution.run(
-        [&](int member, const cgpip::SyncRecord& r) {
-          if (member != current_member) {
-            earlier_members = evolution.stats().evaluations - r.evaluations;
-            current_member = member;
-          }
-          curve.push_back({earlier_members + r.evaluations, r.best_fitness});
+        [&](int, const cgpip::SyncRecord& r) {
+          curve.push_back({r.evaluations, r.best_fitness});
         },
         options.interrupt);
     const cgpip::LoadedGenome winner = evolution.result(task.max_side);

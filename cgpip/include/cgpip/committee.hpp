@@ -33,7 +33,8 @@ class CommitteeEvolution {
   // `set` must outlive the evolution.
   CommitteeEvolution(const TrainingSet& set, EvolveConfig config, CommitteeConfig committee);
 
-  // Called after every synchronisation of the member being evolved (numbered from 0).
+  // Called after every synchronisation of the member being evolved (numbered from 0), with the
+  // run's totals: evaluations, generations and seconds count the members before it too.
   using SyncCallback = std::function<void(int member, const SyncRecord&)>;
   // Runs every member to its stop condition; an interrupt ends the run after the current member's
   // generation, and the result is the committee of the members evolved so far.
@@ -65,6 +66,8 @@ class CommitteeEvolution {
 
  private:
   EvolveConfig member_config(int member) const;
+  // The members evolved so far as one filter (committee_mcc not yet measured).
+  LoadedGenome members_filter(int max_side) const;
   void start_member(int member);
 
   const TrainingSet& set_;
