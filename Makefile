@@ -3,12 +3,12 @@ BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev libcli11-dev \
-        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev chromium ccache
+        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev chromium ccache stress-ng
 DEMO := out/demo
 # The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
 UNIT_TESTS := test_cgpip test_runtime test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency
 
-.PHONY: all deps build test demo bench sanitize fuzz format clean
+.PHONY: all deps build test stress-test demo bench sanitize fuzz format clean
 
 all: build
 
@@ -28,6 +28,12 @@ build: $(BUILD)/CMakeCache.txt
 
 test: deps build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+# Every test while stress-ng loads the machine beyond its cores, STRESS_ROUNDS times in a row.
+STRESS_ROUNDS ?= 2
+STRESS_WORKERS ?= 4
+stress-test: deps build
+	JOBS=$(JOBS) tests/stress/run_under_load.sh $(BUILD) $(STRESS_ROUNDS) $(STRESS_WORKERS)
 
 # Evolve a tea-box detector from two of the generated demo images, apply it to the others, then
 # run it with icv-run over the images as a stream (detections, overlays, timing).

@@ -155,12 +155,22 @@ TEST(Reconnecting, BackoffTimesAddUp) {
   options.initial_backoff = milliseconds(20);
   options.max_backoff = milliseconds(40);
   options.max_reconnects = 10;
+  std::vector<std::string> log;
+  options.log = [&log](const std::string& line) { log.push_back(line); };
   const auto start = std::chrono::steady_clock::now();
   ReconnectingSource source(live("camera:0"), camera.opener(), options);
   const auto elapsed = std::chrono::steady_clock::now() - start;
   EXPECT_EQ(camera.calls, 4);
+  // The delays it chose (doubling, capped), then a lower bound on the time: an upper bound would
+  // measure the machine's load, not the code.
+  std::vector<std::string> delays;
+  for (const auto& line : log) {
+    if (const auto at = line.find(" in ");
+        line.find("reconnect attempt") != std::string::npos && at != std::string::npos)
+      delays.push_back(line.substr(at + 4));
+  }
+  EXPECT_EQ(delays, (std::vector<std::string>{"20 ms", "40 ms", "40 ms"}));
   EXPECT_GE(elapsed, milliseconds(20 + 40 + 40));
-  EXPECT_LT(elapsed, milliseconds(20 + 40 + 40 + 400));
 }
 
 TEST(Reconnecting, StopRequestEndsALongBackoffPromptly) {
@@ -168,12 +178,15 @@ TEST(Reconnecting, StopRequestEndsALongBackoffPromptly) {
   icv::hw::SourceOptions options;
   options.initial_backoff = milliseconds(10000);
   options.max_backoff = milliseconds(10000);
+  // The stop is asked for on the third look, during the 10 s back-off: it ends at the next slice
+  // of its sleep, not after the 10 s (the bound below is far from both, whatever the load).
+  int looks = 0;
+  options.should_stop = [&looks] { return ++looks >= 3; };
   const auto start = std::chrono::steady_clock::now();
-  options.should_stop = [start] { return std::chrono::steady_clock::now() - start > milliseconds(100); };
   EXPECT_THROW(ReconnectingSource(live("camera:0"), camera.opener(), options), icv::hw::SourceError);
   const auto elapsed = std::chrono::steady_clock::now() - start;
-  EXPECT_GE(elapsed, milliseconds(100));
-  EXPECT_LT(elapsed, milliseconds(600));
+  EXPECT_LT(elapsed, milliseconds(5000));
+  EXPECT_GE(looks, 3);
   EXPECT_EQ(camera.calls, 1);  // no retry happened
 
   // While streaming: the loss is not retried once a stop is asked for.

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <thread>
@@ -94,26 +95,30 @@ TEST(OpenSource, KindsAndInfoFromTheSpec) {
   EXPECT_EQ(icv::hw::open_source("DIR:" + tmp.path().string())->info().kind, "dir");
 }
 
-TEST(RealtimePacer, SleepsUntilTheRecordedOffset) {
+TEST(RealtimePacer, FramesAreDueAtTheirOffsetFromTheFirstCall) {
+  using Clock = icv::hw::RealtimePacer::Clock;
+  icv::hw::RealtimePacer pacer;
+  const Clock::time_point origin{std::chrono::seconds(1000)};
+  EXPECT_EQ(pacer.due(1000.0, origin), std::nullopt);  // the first call sets the origin
+  // (Offsets exact in binary, so that the nanoseconds compare equal.)
+  EXPECT_EQ(pacer.due(1000.0625, origin + milliseconds(3)), origin + std::chrono::microseconds(62500));
+  // Earlier than the first, equal, NaN: not delayed.
+  EXPECT_EQ(pacer.due(999.0, origin + milliseconds(90)), std::nullopt);
+  EXPECT_EQ(pacer.due(1000.0, origin + milliseconds(90)), std::nullopt);
+  EXPECT_EQ(pacer.due(std::nan(""), origin + milliseconds(90)), std::nullopt);
+  // Measured from the first call, whenever it is asked: a frame asked for late is due in the past
+  // (so wait() returns at once), and sleep overshoot does not add up.
+  EXPECT_EQ(pacer.due(1000.25, origin + milliseconds(500)), origin + milliseconds(250));
+  EXPECT_EQ(pacer.due(1001.0, origin + milliseconds(500)), origin + milliseconds(1000));
+}
+
+TEST(RealtimePacer, WaitSleepsAtLeastUntilTheRecordedOffset) {
   icv::hw::RealtimePacer pacer;
   const auto start = std::chrono::steady_clock::now();
-  pacer.wait(1000.0);  // the first call sets the origin, no wait
-  EXPECT_LT(std::chrono::steady_clock::now() - start, milliseconds(20));
+  pacer.wait(1000.0);
   pacer.wait(1000.08);
-  const auto after_second = std::chrono::steady_clock::now() - start;
-  EXPECT_GE(after_second, milliseconds(79));
-  EXPECT_LT(after_second, milliseconds(250));
-  // Late already (or earlier than the last): no further delay.
-  const auto t = std::chrono::steady_clock::now();
-  pacer.wait(1000.05);
-  pacer.wait(999.0);
-  EXPECT_LT(std::chrono::steady_clock::now() - t, milliseconds(20));
-  // Measured from the first call, so a wait after some work is only the rest.
-  std::this_thread::sleep_for(milliseconds(30));
-  pacer.wait(1000.16);
-  const auto total = std::chrono::steady_clock::now() - start;
-  EXPECT_GE(total, milliseconds(159));
-  EXPECT_LT(total, milliseconds(300));
+  // A lower bound only: how much later the thread runs again depends on the machine's load.
+  EXPECT_GE(std::chrono::steady_clock::now() - start, milliseconds(80));
 }
 
 }  // namespace

@@ -149,7 +149,8 @@ TEST(IcvRunErrors, SigintFlushesEverySinkAndExitsZero) {
                      dir)
                 .status,
             0);
-  // --realtime at 5 frames a second: 25 frames take 5 s; SIGINT comes after about 1.5 s.
+  // --realtime at 5 frames a second: 25 frames take 5 s; SIGINT comes once 3 detection lines are
+  // out (each line is written whole as its frame is done), so more than 4 s before the end.
   const pid_t pid =
       spawn({(icv_test::bin_dir() / "icv-run").string(), "--filter", "ball=" + green_ball(dir).string(),
              "--cache", dir / "cache", "--source", "dir:" + (dir / "frames"), "--fps", "5", "--realtime",
@@ -157,8 +158,13 @@ TEST(IcvRunErrors, SigintFlushesEverySinkAndExitsZero) {
              "--overlay", dir / "overlay.mp4"},
             dir / "err.txt");
   ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const bool started = eventually(
+      [&] {
+        return fs::exists(dir / "d.jsonl") && icv_test::count_lines(icv_test::slurp(dir / "d.jsonl")) >= 3;
+      },
+      std::chrono::seconds(120));
   ASSERT_EQ(::kill(pid, SIGINT), 0);
+  ASSERT_TRUE(started) << icv_test::slurp(dir / "err.txt");
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status)) << icv_test::slurp(dir / "err.txt");

@@ -86,12 +86,12 @@ TEST(IcvRunGazePort, TrackedPixelTargetsReachTheMonoPortAsLeftUVZ) {
   Received mono, xd;
   auto mono_reader = reader(ns, "/icv/gaze/mono:o", mono);
   auto xd_reader = reader(ns, "/icv/gaze/xd:o", xd);
-  ASSERT_TRUE(mono_reader->wait_connected(y::deadline_in(10s))) << mono_reader->last_error();
-  ASSERT_TRUE(xd_reader->wait_connected(y::deadline_in(10s))) << xd_reader->last_error();
+  ASSERT_TRUE(mono_reader->wait_connected(y::deadline_in(60s))) << mono_reader->last_error();
+  ASSERT_TRUE(xd_reader->wait_connected(y::deadline_in(60s))) << xd_reader->last_error();
   for (int i = 0; i < n; ++i) {
     camera.write(y::encode_image_message(scene(i), y::Envelope{i, 100.0 + i}));
     // Tracking: a target every frame.
-    ASSERT_TRUE(eventually([&] { return mono.size() == static_cast<std::size_t>(i + 1); }, 10s))
+    ASSERT_TRUE(eventually([&] { return mono.size() == static_cast<std::size_t>(i + 1); }, 60s))
         << "frame " << i;
   }
   const auto r = run.get();

@@ -159,7 +159,7 @@ y::Bottle numbers(const std::vector<double>& values) {
 void write_acked(y::Port& port, const y::Bytes& message) {
   const auto before = port.stats().messages_out;
   port.write(message);
-  if (!eventually([&] { return port.stats().messages_out > before; }, 5s)) {
+  if (!eventually([&] { return port.stats().messages_out > before; }, 60s)) {
     throw std::runtime_error(port.name() + ": not acknowledged");
   }
 }
@@ -230,7 +230,7 @@ TEST(IcvRunYarp, LiveEncoderPortsPairEachStereoFrameWithTheNearestReading) {
                       numbers(decoy), y::Envelope{2 * i + 1, times[static_cast<std::size_t>(i)] + 0.015}));
     }
   }
-  ASSERT_TRUE(eventually([&] { return ns.port_of("/icv/detections:o") > 0; }, 10s)) << run.get().err;
+  ASSERT_TRUE(eventually([&] { return ns.port_of("/icv/detections:o") > 0; }, 60s)) << run.get().err;
   ASSERT_EQ(left.output_count(), 1u);
   ASSERT_EQ(right.output_count(), 1u);
   yarp_test::RawListener listener;

@@ -108,18 +108,24 @@ TEST_F(EvolveTool, KilledAndResumedRunEndsWithTheUninterruptedGenome) {
   auto r = run_tool("cgpip-evolve", common + " --out " + dir / "straight.json", dir);
   ASSERT_EQ(r.status, 0) << r.err;
 
-  const std::string ck = dir / "ck.json";
+  const std::string ck = dir / "ck.json", log = dir / "killed.jsonl";
   const std::string cmd = "exec '" + (icv_test::bin_dir() / "cgpip-evolve").string() + "' " + common +
-                          " --out " + dir / "killed.json" + " --checkpoint " + ck + " >/dev/null 2>&1";
+                          " --out " + dir / "killed.json" + " --checkpoint " + ck + " --log " + log +
+                          " >/dev/null 2>&1";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  for (int i = 0; i < 5000 && !std::filesystem::exists(ck); ++i)
+  // Killed a few synchronisations in (three logged, the checkpoint written): events, not delays,
+  // so that a slow start on a loaded machine does not outlast them.
+  for (int waited = 0; waited < 120000; ++waited) {
+    if (std::filesystem::exists(ck) && std::filesystem::exists(log) &&
+        icv_test::count_lines(icv_test::slurp(log)) >= 3)
+      break;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  std::this_thread::sleep_for(std::chrono::milliseconds(150));  // a few synchronisations later
+  }
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);

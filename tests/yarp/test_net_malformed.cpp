@@ -187,14 +187,11 @@ TEST(YarpMalformedNet, GarbageAndOversizedHeadersAreRefusedAndThePortGoesOn) {
   EXPECT_EQ(w.receive(8), yarp_test::yarp_number(p));
   w.send(y::encode_bottle_message(y::Bottle{1}));
   EXPECT_EQ(w.receive(8), yarp_test::yarp_number(0));
-  for (int i = 0; i < 200 && received.load() == 0; ++i)
-    std::this_thread::sleep_for(5ms);  // acked, then handled
+  EXPECT_TRUE(yarp_test::eventually([&] { return received.load() == 1; }));  // acked, then handled
   EXPECT_EQ(received.load(), 1);
   // (A connection is closed before the reason is logged: the log may come a little later.)
-  for (int i = 0; i < 400 && (log.count("refused a connection") < 2 || log.count("closing the admin") < 1);
-       ++i) {
-    std::this_thread::sleep_for(5ms);
-  }
+  yarp_test::eventually(
+      [&] { return log.count("refused a connection") >= 2 && log.count("closing the admin") >= 1; });
   EXPECT_EQ(log.count("refused a connection"), 2) << log.all();
   EXPECT_EQ(log.count("sender name length 2147483647"), 1) << log.all();
   EXPECT_EQ(log.count("closing the admin connection from admin: malformed"), 1) << log.all();
@@ -221,7 +218,7 @@ TEST(YarpMalformedNet, ACameraThatGoesAwayIsFoundAgainAndItsMissedFramesAreCount
     const std::int64_t before = cam.stats().messages_out;
     cam.write(y::encode_image_message(frame_tagged(static_cast<std::uint8_t>(seq)),
                                       y::Envelope{seq, 100.0 + static_cast<double>(seq)}));
-    for (int i = 0; i < 200 && cam.stats().messages_out == before; ++i) std::this_thread::sleep_for(5ms);
+    ASSERT_TRUE(yarp_test::eventually([&] { return cam.stats().messages_out > before; }));
   };
   for (std::int64_t seq : {0, 1}) {
     send(*camera, seq);
@@ -230,10 +227,10 @@ TEST(YarpMalformedNet, ACameraThatGoesAwayIsFoundAgainAndItsMissedFramesAreCount
     EXPECT_EQ(r.frame.sequence, seq);
   }
   camera.reset();  // the camera process is gone (its name unregistered)
-  for (int i = 0; i < 200 && source.stats().input.failed_attempts < 2; ++i) std::this_thread::sleep_for(5ms);
+  ASSERT_TRUE(yarp_test::eventually([&] { return source.stats().input.failed_attempts >= 2; })) << log.all();
   // It comes back, on another port, having numbered frames 2..6 while we were apart.
   camera = std::make_unique<y::Port>(camera_options);
-  for (int i = 0; i < 400 && camera->output_count() == 0; ++i) std::this_thread::sleep_for(5ms);
+  ASSERT_TRUE(yarp_test::eventually([&] { return camera->output_count() == 1; })) << log.all();
   ASSERT_EQ(camera->output_count(), 1u) << log.all();
   for (std::int64_t seq : {7, 8}) {
     send(*camera, seq);

@@ -31,15 +31,7 @@ y::PortOptions port_options(const FakeNameServer& ns, const std::string& name) {
   return o;
 }
 
-template <typename F>
-bool eventually(F condition, std::chrono::milliseconds within = 2000ms) {
-  const auto until = std::chrono::steady_clock::now() + within;
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > until) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
+using yarp_test::eventually;
 
 // A reader that connects to `port` and turns the connection around, as the independent client
 // of the capture did with the camera.
@@ -170,17 +162,14 @@ TEST(YarpPort, AReaderThatNeverAcknowledgesIsDroppedAndTheWriterNeverWaits) {
     }
     done = true;
   });
-  double slowest_ms = 0;
+  // One message at a time: the next is written once the good reader has the last one, so none
+  // replaces another in its mailbox however slowly the threads are scheduled.
   for (int i = 0; i < 20 && !done; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
     out.write(y::Bottle{i});
-    slowest_ms = std::max(
-        slowest_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    std::this_thread::sleep_for(30ms);
+    ASSERT_TRUE(eventually([&] { return good_got.load() > i || done; })) << "message " << i;
   }
   acker.join();
   EXPECT_EQ(good_got.load(), 20);
-  EXPECT_LT(slowest_ms, 50.0);  // a copy into each reader's mailbox, whatever the readers do
   EXPECT_TRUE(eventually([&] { return out.output_count() == 1; }));
   EXPECT_EQ(out.routes().at(0).to, "/good");
   EXPECT_EQ(out.stats().readers_dropped, 1);
@@ -190,6 +179,48 @@ TEST(YarpPort, AReaderThatNeverAcknowledgesIsDroppedAndTheWriterNeverWaits) {
   for (const auto& l : lines)
     told = told || l.find("dropped the reader /stuck: no acknowledgement within 300 ms") != std::string::npos;
   EXPECT_TRUE(told);
+}
+
+TEST(YarpPort, WritesNeverWaitForAReaderThatDoesNotAcknowledge) {
+  const yarp_test::Watchdog watchdog;
+  FakeNameServer ns;
+  auto o = port_options(ns, "/icv/out");
+  o.timeout = 3600s;  // the stuck reader stays connected: a write that waited for it would hang
+  y::Port out(o);
+  RawSocket stuck = turnaround_reader(out.address().port, "/stuck");
+  ASSERT_TRUE(eventually([&] { return out.output_count() == 1; }));
+  for (int i = 0; i < 1000; ++i) out.write(y::Bottle{i});
+  y::StreamDecoder d(y::StreamDecoder::Start::established);
+  Bytes pending;
+  ASSERT_EQ(yarp_test::next_event(stuck, d, pending), E::message);
+  EXPECT_EQ(out.stats().messages_out, 0);
+  EXPECT_EQ(out.output_count(), 1u);
+  stuck.close();  // lets the port's destructor end at once
+}
+
+TEST(YarpPort, TheLastMessageReachesABusyReaderWhenThePortCloses) {
+  const yarp_test::Watchdog watchdog;
+  FakeNameServer ns;
+  auto o = port_options(ns, "/icv/gaze/mono:o");
+  o.timeout = 10s;  // the ack below may come late on a loaded machine
+  auto out = std::make_unique<y::Port>(o);
+  RawSocket r = turnaround_reader(out->address().port, "/reader");
+  ASSERT_TRUE(eventually([&] { return out->output_count() == 1; }));
+  out->write(y::Bottle{0});
+  y::StreamDecoder d(y::StreamDecoder::Start::established);
+  Bytes pending;
+  ASSERT_EQ(yarp_test::next_event(r, d, pending), E::message);
+  // The reader has not acknowledged the first message when the program writes its last one and
+  // closes the port (icv-run's final gaze target): that one must still be sent.
+  out->write(y::Bottle{1});
+  std::jthread closer([&] { out.reset(); });
+  ASSERT_TRUE(eventually([&] { return ns.port_of("/icv/gaze/mono:o") == 0; })) << "never unregistered";
+  r.send(yarp_test::yarp_number(0));
+  ASSERT_EQ(yarp_test::next_event(r, d, pending), E::message);
+  EXPECT_EQ(y::decode_bottle(y::parse_payload(d.payload()).body), (y::Bottle{1}));
+  r.send(yarp_test::yarp_number(0));
+  closer.join();
+  EXPECT_TRUE(r.closed_by_peer());
 }
 
 TEST(YarpPort, ABusyReaderMissesMessagesInsteadOfQueueingThem) {
@@ -233,7 +264,7 @@ TEST(YarpInputPort, ReadsOurOwnOutputPortBothWays) {
       std::lock_guard lock(m);
       got.push_back(y::decode_bottle(p.body));
     });
-    ASSERT_TRUE(reader.wait_connected(y::deadline_in(2000ms)));
+    ASSERT_TRUE(reader.wait_connected(y::deadline_in(30s)));
     EXPECT_EQ(ns.port_of("/icv/src:i") > 0, mode == y::InputOptions::Connect::add);
     ASSERT_TRUE(eventually([&] { return out.output_count() == 1; }));
     EXPECT_EQ(out.routes().at(0).to, "/icv/src:i");
@@ -286,7 +317,7 @@ TEST(YarpEncoders, LiveReadingsArePairedByTheNearestEnvelopeTime) {
   // Readings every 10 ms from t0, each sent once the port is connected.
   const double t0 = 1797187600.0;
   PeerThread sender([&] {
-    if (!eventually([&] { return head.output_count() == 1; }, 3000ms)) throw std::runtime_error("no reader");
+    if (!eventually([&] { return head.output_count() == 1; })) throw std::runtime_error("no reader");
     for (std::size_t i = 0; i < rows.size(); ++i) {
       y::Bottle b;
       for (const double v : rows[i]) b.push_back(v);

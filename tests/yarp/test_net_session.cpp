@@ -38,10 +38,10 @@ class YarpReplay : public ::testing::Test {
     const std::string t = yarp_test::text_of(s(from, to));
     return t.substr(0, t.find('\n') + 1);
   }
-  // Waits until `counter` reaches `n` (the test thread took a frame), at most 3 s.
+  // Waits until `counter` reaches `n` (the test thread took a frame).
   static void await(const std::atomic<int>& counter, int n) {
-    for (int i = 0; i < 300 && counter.load() < n; ++i) std::this_thread::sleep_for(10ms);
-    if (counter.load() < n) throw std::runtime_error("the client did not take frame " + std::to_string(n));
+    if (!yarp_test::eventually([&] { return counter.load() >= n; }))
+      throw std::runtime_error("the client did not take frame " + std::to_string(n));
   }
   // The frame a recorded 5x2 image message carries, in BGR, and its envelope.
   static void expect_recorded_frame(const icv::hw::ReadResult& r, const Bytes& message) {
@@ -288,8 +288,7 @@ TEST_F(YarpReplay, OutputPortReplaysYarpWrite) {
               "Welcome admin\r\n0 \"Removed connection from /w to /det\\r\\n\"\r\n<ACK>\r\n");
   }
   EXPECT_TRUE(reader.closed_by_peer());
-  for (int i = 0; i < 100 && w.output_count() != 0; ++i) std::this_thread::sleep_for(10ms);
-  EXPECT_EQ(w.output_count(), 0u);
+  EXPECT_TRUE(yarp_test::eventually([&] { return w.output_count() == 0; }));
   EXPECT_EQ(w.stats().messages_out, 1);
 }
 

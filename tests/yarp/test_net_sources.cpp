@@ -34,8 +34,7 @@ TEST(YarpSource, OpenSourceReadsALiveCameraPort) {
   EXPECT_EQ(source->info().kind, "yarp");
   EXPECT_TRUE(source->info().live);
   EXPECT_GT(ns.port_of("/icv/icub/cam/left:i"), 0);
-  for (int i = 0; i < 200 && camera.output_count() == 0; ++i) std::this_thread::sleep_for(5ms);
-  ASSERT_EQ(camera.output_count(), 1u);
+  ASSERT_TRUE(yarp_test::eventually([&] { return camera.output_count() == 1; }));
   camera.write(recorded);  // the bytes YARP's camera sent, as they were
   const auto r = source->next();
   ASSERT_EQ(r.kind, Kind::Frame) << r.reason;

@@ -102,9 +102,23 @@ inline Bytes slice(const Bytes& b, std::size_t at, std::size_t n) {
 }
 inline std::string text_of(const Bytes& b) { return std::string(b.begin(), b.end()); }
 
+// Polls `condition` every 5 ms until it holds (true) or `within` has passed (false): the bound is
+// only there to fail a test whose event never comes, so it is far longer than any event takes.
+template <typename F>
+bool eventually(F condition, std::chrono::milliseconds within = std::chrono::seconds{30}) {
+  const auto until = std::chrono::steady_clock::now() + within;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
 // ---- blocking sockets with timeouts ----
 
-constexpr int kPeerTimeoutMs = 3000;
+// Long: a peer waits for an event (bytes, a close), and a loaded machine may be slow to bring it;
+// a test that passes never waits this long.
+constexpr int kPeerTimeoutMs = 30000;
 
 class RawSocket {
  public:
@@ -266,7 +280,7 @@ class PeerThread {
 // waits for a frame that never comes fails loudly instead of hanging the test run.
 class Watchdog {
  public:
-  explicit Watchdog(std::chrono::seconds limit = std::chrono::seconds{20})
+  explicit Watchdog(std::chrono::seconds limit = std::chrono::seconds{120})
       : thread_([this, limit] {
           std::unique_lock lock(mutex_);
           if (!cv_.wait_for(lock, limit, [&] { return done_; })) {

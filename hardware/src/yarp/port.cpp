@@ -78,6 +78,9 @@ Port::~Port() {
       log(name() + ": unregistering failed: " + e.what());
     }
   }
+  // What was written last reaches the readers still there (a program's final gaze target or
+  // detection), within one message's timeout; a reader that is gone or stuck is not waited for.
+  flush(deadline_in(options_.timeout));
   {
     std::lock_guard lock(workers_mutex_);
     closing_ = true;
@@ -290,6 +293,7 @@ void Port::serve_output(Connection& c, Link& link) {
       c.send(link.sending, deadline_in(options_.timeout));
       if (acks) c.wait_ack(deadline_in(options_.timeout));
       messages_out_.fetch_add(1, std::memory_order_relaxed);
+      link.sent();
     }
   } catch (const CancelledError&) {
   } catch (const TimeoutError&) {
@@ -306,6 +310,20 @@ void Port::serve_output(Connection& c, Link& link) {
       log(name() + ": dropped the reader " + link.route.to + ": " + e.what());
     }
   }
+  link.finish();
+}
+
+bool Port::flush(Deadline deadline) {
+  std::vector<std::shared_ptr<Link>> outputs;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& link : links_) {
+      if (!link->route.input) outputs.push_back(link);
+    }
+  }
+  bool all = true;
+  for (const auto& link : outputs) all = link->wait_idle(deadline) && all;
+  return all;
 }
 
 void Port::write(std::span<const std::uint8_t> message) {

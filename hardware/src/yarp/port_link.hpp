@@ -18,6 +18,7 @@ struct Port::Link {
   Bytes pending;  // the newest message not yet taken by the writer (capacity reused)
   Bytes sending;  // the message being sent
   bool has_pending = false;
+  bool busy = false;  // the writer holds `sending` until the reader has acknowledged it
   bool stop = false;
   std::atomic<bool> stop_seen{false};
 
@@ -48,7 +49,8 @@ struct Port::Link {
       pending.assign(message.begin(), message.end());
       has_pending = true;
     }
-    cv.notify_one();
+    // All: flush() may be waiting on the same variable as the writer.
+    cv.notify_all();
     return !replaced;
   }
 
@@ -59,7 +61,34 @@ struct Port::Link {
     if (stop || (cancel && cancel->cancelled())) return false;
     std::swap(pending, sending);
     has_pending = false;
+    busy = true;
     return true;
+  }
+
+  // The writer is done with `sending` (sent and acknowledged).
+  void sent() {
+    {
+      std::lock_guard lock(m);
+      busy = false;
+    }
+    cv.notify_all();
+  }
+
+  // The writer has ended (the reader left or failed): nothing offered will be sent any more.
+  void finish() {
+    {
+      std::lock_guard lock(m);
+      stop = true;
+      busy = false;
+    }
+    stop_seen.store(true, std::memory_order_release);
+    cv.notify_all();
+  }
+
+  // Waits until every message offered so far is sent, or the link ended; false at the deadline.
+  bool wait_idle(Deadline deadline) {
+    std::unique_lock lock(m);
+    return cv.wait_until(lock, deadline, [&] { return stop || (!has_pending && !busy); });
   }
 };
 

@@ -130,11 +130,16 @@ class StereoPairer {
 // first call (a frame late already is not delayed further).
 class RealtimePacer {
  public:
+  using Clock = std::chrono::steady_clock;
   void wait(double timestamp);
+  // What wait() sleeps until for the frame stamped `timestamp` when called at `now`: t - t_first
+  // after the first call's `now` (which sets the origin), or nullopt when the frame is not delayed
+  // (the first, one stamped no later than the first, a NaN).
+  std::optional<Clock::time_point> due(double timestamp, Clock::time_point now);
 
  private:
   std::optional<double> first_timestamp_;
-  std::chrono::steady_clock::time_point start_;
+  Clock::time_point start_;
 };
 
 // Writes a stream as a yarpdatadumper folder (info.log, data.log, 8-digit numbered frames), so that

@@ -5,8 +5,11 @@
 //  - text connections get the admin commands `yarp connect`, `yarp disconnect`, `yarp read` and
 //    `yarp rpc` send: [add], [del], [list] [in]/[out] [name], [help], [ver];
 //  - write() sends one message to every output connection. A reader still busy with the previous
-//    message misses the new one (counted), and a reader that does not acknowledge within
-//    PortOptions::timeout, or whose connection fails, is dropped: write() never waits for readers.
+//    message gets the newest one when it is done: messages written meanwhile are replaced by the
+//    newer ones (counted as not sent), the latest is always sent. A reader that does not
+//    acknowledge within PortOptions::timeout, or whose connection fails, is dropped: write()
+//    never waits for readers. flush() waits, and so does the destructor (for one timeout), so
+//    that the last message written before a program ends reaches every reader still connected.
 //  - a malformed message closes the connection it came on, with the reason logged;
 //  - with a Responder it is an RPC server as well: a 'd' message (data, reply wanted) is answered
 //    with the responder's Bottle, sent raw before the ack as YARP does [Protocol::endRead], and
@@ -55,7 +58,7 @@ struct Route {
 struct PortStats {
   std::int64_t messages_in = 0;       // data messages received on input connections
   std::int64_t messages_out = 0;      // messages sent and acknowledged, summed over readers
-  std::int64_t not_sent = 0;          // messages a reader missed while busy with the previous one
+  std::int64_t not_sent = 0;          // messages replaced by a newer one while a reader was busy
   std::int64_t readers_dropped = 0;   // output connections closed for a timeout or an error
   std::int64_t inputs_malformed = 0;  // input connections closed for malformed bytes
 };
@@ -85,6 +88,9 @@ class Port {
   // One whole message (index and payload, e.g. from encode_bottle_message) to every reader.
   void write(std::span<const std::uint8_t> message);
   void write(const Bottle& bottle, const std::optional<Envelope>& envelope = {}, const TagSet& tags = {});
+  // Waits until every output connection has sent (and had acknowledged) the newest message
+  // written so far, or has ended; false when some had not by the deadline.
+  bool flush(Deadline deadline);
 
   // [add]: connects an output to the port `target` (looked up on the name server) with tcp or
   // fast_tcp. Returns YARP's answer text; throws NetworkError when it cannot connect.
