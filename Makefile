@@ -8,7 +8,7 @@ DEMO := out/demo
 # The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
 UNIT_TESTS := test_cgpip test_runtime test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency
 
-.PHONY: all deps build test stress-test demo bench sanitize fuzz format clean
+.PHONY: all deps build test stress-test stress-test-live demo bench sanitize fuzz format clean
 
 all: build
 
@@ -29,11 +29,18 @@ build: $(BUILD)/CMakeCache.txt
 test: deps build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
-# Every test while stress-ng loads the machine beyond its cores, STRESS_ROUNDS times in a row.
+# Every test while stress-ng loads the machine beyond its cores, STRESS_ROUNDS times in a row
+# (STRESS_TESTS, a ctest -R regex, narrows it; LIVE_TESTS are those that wait on sockets,
+# threads, clocks and processes).
 STRESS_ROUNDS ?= 2
 STRESS_WORKERS ?= 4
+STRESS_TESTS ?=
+LIVE_TESTS := ^(Yarp|Reconnecting|RealtimePacer|RemoteWorld|Pipeline|IcvRunYarp|IcvRunGazePort|IcvRunWorldPort|IcvRunErrors[.]Sigint|EvolveTool[.](Sigint|Killed)|GeneraliseTool[.]Killed)
 stress-test: deps build
-	JOBS=$(JOBS) tests/stress/run_under_load.sh $(BUILD) $(STRESS_ROUNDS) $(STRESS_WORKERS)
+	JOBS=$(JOBS) tests/stress/run_under_load.sh $(BUILD) $(STRESS_ROUNDS) $(STRESS_WORKERS) '$(STRESS_TESTS)'
+
+stress-test-live: deps build
+	JOBS=$(JOBS) tests/stress/run_under_load.sh $(BUILD) $(STRESS_ROUNDS) $(STRESS_WORKERS) '$(LIVE_TESTS)'
 
 # Evolve a tea-box detector from two of the generated demo images, apply it to the others, then
 # run it with icv-run over the images as a stream (detections, overlays, timing).

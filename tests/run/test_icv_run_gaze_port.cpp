@@ -56,7 +56,7 @@ cv::Mat scene(int i) {
 }
 
 TEST(IcvRunGazePort, TrackedPixelTargetsReachTheMonoPortAsLeftUVZ) {
-  const yarp_test::Watchdog watchdog(std::chrono::seconds{120});
+  const yarp_test::Watchdog watchdog(std::chrono::seconds{400});
   icv_test::TempDir dir;
   std::ofstream(dir / "GreenBall.cpp") << kGreenBallCpp;
   yarp_test::FakeNameServer ns;
@@ -67,7 +67,7 @@ TEST(IcvRunGazePort, TrackedPixelTargetsReachTheMonoPortAsLeftUVZ) {
   const int n = 4;
   auto run = std::async(std::launch::async, [&] {
     return icv_test::run_program("/usr/bin/timeout",
-                                 "60 " + q((icv_test::bin_dir() / "icv-run").string()) +
+                                 "300 " + q((icv_test::bin_dir() / "icv-run").string()) +
                                      " --filter ball=" + q(dir / "GreenBall.cpp") + " --cache " +
                                      q(shared_cache()) + " --source yarp:/icub/cam/left --yarp-server " +
                                      ns.address() + " --gaze " + q(dir / "gaze.jsonl") +
@@ -81,7 +81,7 @@ TEST(IcvRunGazePort, TrackedPixelTargetsReachTheMonoPortAsLeftUVZ) {
         return camera.output_count() == 1 && ns.port_of("/icv/gaze/mono:o") > 0 &&
                ns.port_of("/icv/gaze/xd:o") > 0;
       },
-      60s))
+      240s))
       << run.get().err;
   Received mono, xd;
   auto mono_reader = reader(ns, "/icv/gaze/mono:o", mono);
@@ -91,7 +91,7 @@ TEST(IcvRunGazePort, TrackedPixelTargetsReachTheMonoPortAsLeftUVZ) {
   for (int i = 0; i < n; ++i) {
     camera.write(y::encode_image_message(scene(i), y::Envelope{i, 100.0 + i}));
     // Tracking: a target every frame.
-    ASSERT_TRUE(eventually([&] { return mono.size() == static_cast<std::size_t>(i + 1); }, 60s))
+    ASSERT_TRUE(eventually([&] { return mono.size() == static_cast<std::size_t>(i + 1); }, 240s))
         << "frame " << i;
   }
   const auto r = run.get();

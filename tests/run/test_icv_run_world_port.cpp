@@ -87,7 +87,7 @@ y::Bottle box(const nlohmann::json& b) {
 }
 
 TEST(IcvRunWorldPort, EveryWorldModelUpdateReachesMoBeEAndTheCollector) {
-  const yarp_test::Watchdog watchdog(std::chrono::seconds{120});
+  const yarp_test::Watchdog watchdog(std::chrono::seconds{400});
   TempDir dir;
   render(dir, 5);
   yarp_test::FakeNameServer ns;
@@ -135,7 +135,7 @@ TEST(IcvRunWorldPort, EveryWorldModelUpdateReachesMoBeEAndTheCollector) {
 }
 
 TEST(IcvRunWorldPort, ARemoteThatRefusesMidRunIsLoggedOnceAndCountedNeverFatal) {
-  const yarp_test::Watchdog watchdog(std::chrono::seconds{120});
+  const yarp_test::Watchdog watchdog(std::chrono::seconds{400});
   TempDir dir;
   render(dir, 5);
   yarp_test::FakeNameServer ns;

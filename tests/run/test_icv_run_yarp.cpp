@@ -42,7 +42,7 @@ std::vector<Recorded> read_sample(const fs::path& dir) {
 }
 
 TEST(IcvRunYarp, ReadsALiveCameraPortAndPublishesABottleAFrame) {
-  const yarp_test::Watchdog watchdog(std::chrono::seconds{120});
+  const yarp_test::Watchdog watchdog(std::chrono::seconds{400});
   ICV_REQUIRE_DATASET(sample, "yarp-datadumper-sample/icub_cam_left");
   const auto frames = read_sample(sample);
   ASSERT_EQ(frames.size(), 6u);
@@ -57,7 +57,7 @@ TEST(IcvRunYarp, ReadsALiveCameraPortAndPublishesABottleAFrame) {
   auto run = std::async(std::launch::async, [&] {
     return icv_test::run_program(
         "/usr/bin/timeout",
-        "60 " + q((icv_test::bin_dir() / "icv-run").string()) + " --filter ball=" + q(dir / "GreenBall.cpp") +
+        "300 " + q((icv_test::bin_dir() / "icv-run").string()) + " --filter ball=" + q(dir / "GreenBall.cpp") +
             " --cache " + q(dir / "cache") + " --source yarp:/icub/cam/left --yarp-server " + ns.address() +
             " --publish yarp:/icv/detections:o --detections - --max-frames 6 --stats " +
             q(dir / "stats.json"),
@@ -65,7 +65,7 @@ TEST(IcvRunYarp, ReadsALiveCameraPortAndPublishesABottleAFrame) {
   });
   // icv-run compiles the filter, connects to the camera and registers its output port.
   ASSERT_TRUE(
-      eventually([&] { return camera.output_count() == 1 && ns.port_of("/icv/detections:o") > 0; }, 60s))
+      eventually([&] { return camera.output_count() == 1 && ns.port_of("/icv/detections:o") > 0; }, 240s))
       << run.get().err;
   EXPECT_GT(ns.port_of("/icv/icub/cam/left:i"), 0);
 
@@ -159,7 +159,7 @@ y::Bottle numbers(const std::vector<double>& values) {
 void write_acked(y::Port& port, const y::Bytes& message) {
   const auto before = port.stats().messages_out;
   port.write(message);
-  if (!eventually([&] { return port.stats().messages_out > before; }, 60s)) {
+  if (!eventually([&] { return port.stats().messages_out > before; }, 240s)) {
     throw std::runtime_error(port.name() + ": not acknowledged");
   }
 }
@@ -168,7 +168,7 @@ TEST(IcvRunYarp, LiveEncoderPortsPairEachStereoFrameWithTheNearestReading) {
   // The head turns a little every frame; each frame's true pose is the reading stamped with the
   // frame's time, and a decoy reading 15 ms later holds another pose: localising with the decoy
   // would put the ball centimetres away.
-  const yarp_test::Watchdog watchdog(std::chrono::seconds{120});
+  const yarp_test::Watchdog watchdog(std::chrono::seconds{400});
   namespace geo = icv::geometry;
   icv_test::TempDir dir;
   std::ofstream(dir / "GreenBall.cpp") << kGreenBallCpp;
@@ -206,7 +206,7 @@ TEST(IcvRunYarp, LiveEncoderPortsPairEachStereoFrameWithTheNearestReading) {
   auto run = std::async(std::launch::async, [&] {
     return icv_test::run_program(
         "/usr/bin/timeout",
-        "60 " + q((icv_test::bin_dir() / "icv-run").string()) + " --filter ball=" + q(dir / "GreenBall.cpp") +
+        "300 " + q((icv_test::bin_dir() / "icv-run").string()) + " --filter ball=" + q(dir / "GreenBall.cpp") +
             " --cache " + q(dir / "cache") + " --yarp-server " + ns.address() +
             " --left yarp:/icub/cam/left --right yarp:/icub/cam/right --localiser geometric --calibration " +
             q(dir / "icubEyes.ini") +
@@ -218,7 +218,7 @@ TEST(IcvRunYarp, LiveEncoderPortsPairEachStereoFrameWithTheNearestReading) {
   // icv-run opens the cameras, then each encoder port (waiting for its first reading), then
   // the published port.
   for (auto [port, readings] : {std::pair{&head, 0}, std::pair{&torso_port, 1}}) {
-    ASSERT_TRUE(eventually([&] { return port->output_count() == 1; }, 60s)) << run.get().err;
+    ASSERT_TRUE(eventually([&] { return port->output_count() == 1; }, 240s)) << run.get().err;
     for (int i = 0; i < n; ++i) {
       const auto& values = readings == 0 ? heads[static_cast<std::size_t>(i)] : torso;
       std::vector<double> decoy = values;
@@ -230,7 +230,7 @@ TEST(IcvRunYarp, LiveEncoderPortsPairEachStereoFrameWithTheNearestReading) {
                       numbers(decoy), y::Envelope{2 * i + 1, times[static_cast<std::size_t>(i)] + 0.015}));
     }
   }
-  ASSERT_TRUE(eventually([&] { return ns.port_of("/icv/detections:o") > 0; }, 60s)) << run.get().err;
+  ASSERT_TRUE(eventually([&] { return ns.port_of("/icv/detections:o") > 0; }, 240s)) << run.get().err;
   ASSERT_EQ(left.output_count(), 1u);
   ASSERT_EQ(right.output_count(), 1u);
   yarp_test::RawListener listener;

@@ -27,7 +27,7 @@ y::PortOptions port_options(const FakeNameServer& ns, const std::string& name) {
   y::PortOptions o;
   o.name = name;
   o.server = {"127.0.0.1", ns.port()};
-  o.timeout = 1000ms;
+  o.timeout = 30s;  // acks and replies from the test's own peers: long, so that load cannot fail them
   return o;
 }
 
@@ -135,11 +135,11 @@ TEST(YarpPort, AdminCommandsListHelpVerAndDel) {
             "-1 \"Could not find a connection to or from /writer\\r\\n\"\r\n");
 }
 
-TEST(YarpPort, AReaderThatNeverAcknowledgesIsDroppedAndTheWriterNeverWaits) {
+TEST(YarpPort, AReaderThatNeverAcknowledgesIsDropped) {
   const yarp_test::Watchdog watchdog;
   FakeNameServer ns;
   auto o = port_options(ns, "/icv/out");
-  o.timeout = 300ms;
+  o.timeout = 300ms;  // the only reader never acknowledges: nothing else depends on this timeout
   std::vector<std::string> lines;
   std::mutex lines_mutex;
   o.log = [&](const std::string& l) {
@@ -147,31 +147,10 @@ TEST(YarpPort, AReaderThatNeverAcknowledgesIsDroppedAndTheWriterNeverWaits) {
     lines.push_back(l);
   };
   y::Port out(o);
-  RawSocket good = turnaround_reader(out.address().port, "/good");
   RawSocket stuck = turnaround_reader(out.address().port, "/stuck");
-  ASSERT_TRUE(eventually([&] { return out.output_count() == 2; }));
-  std::atomic<bool> done{false};
-  std::atomic<int> good_got{0};
-  PeerThread acker([&] {
-    y::StreamDecoder d(y::StreamDecoder::Start::established);
-    Bytes pending;
-    while (good_got.load() < 20) {
-      if (yarp_test::next_event(good, d, pending) != E::message) continue;
-      ++good_got;
-      good.send(yarp_test::yarp_number(0));
-    }
-    done = true;
-  });
-  // One message at a time: the next is written once the good reader has the last one, so none
-  // replaces another in its mailbox however slowly the threads are scheduled.
-  for (int i = 0; i < 20 && !done; ++i) {
-    out.write(y::Bottle{i});
-    ASSERT_TRUE(eventually([&] { return good_got.load() > i || done; })) << "message " << i;
-  }
-  acker.join();
-  EXPECT_EQ(good_got.load(), 20);
-  EXPECT_TRUE(eventually([&] { return out.output_count() == 1; }));
-  EXPECT_EQ(out.routes().at(0).to, "/good");
+  ASSERT_TRUE(eventually([&] { return out.output_count() == 1; }));
+  out.write(y::Bottle{1});
+  EXPECT_TRUE(eventually([&] { return out.output_count() == 0; }));
   EXPECT_EQ(out.stats().readers_dropped, 1);
   EXPECT_TRUE(stuck.closed_by_peer());
   std::lock_guard lock(lines_mutex);
@@ -187,22 +166,42 @@ TEST(YarpPort, WritesNeverWaitForAReaderThatDoesNotAcknowledge) {
   auto o = port_options(ns, "/icv/out");
   o.timeout = 3600s;  // the stuck reader stays connected: a write that waited for it would hang
   y::Port out(o);
+  RawSocket good = turnaround_reader(out.address().port, "/good");
   RawSocket stuck = turnaround_reader(out.address().port, "/stuck");
-  ASSERT_TRUE(eventually([&] { return out.output_count() == 1; }));
+  ASSERT_TRUE(eventually([&] { return out.output_count() == 2; }));
+  std::atomic<int> good_got{0};
+  PeerThread acker([&] {
+    y::StreamDecoder d(y::StreamDecoder::Start::established);
+    Bytes pending;
+    while (good_got.load() < 20) {
+      if (yarp_test::next_event(good, d, pending) != E::message) continue;
+      ++good_got;
+      good.send(yarp_test::yarp_number(0));
+    }
+  });
+  // One message at a time: the next is written once the good reader has the last one, so none
+  // replaces another in its mailbox however slowly the threads are scheduled.
+  for (int i = 0; i < 20; ++i) {
+    out.write(y::Bottle{i});
+    ASSERT_TRUE(eventually([&] { return good_got.load() > i; })) << "message " << i;
+  }
+  acker.join();
+  // Many more while the stuck reader still holds the first: each write returns at once.
   for (int i = 0; i < 1000; ++i) out.write(y::Bottle{i});
   y::StreamDecoder d(y::StreamDecoder::Start::established);
   Bytes pending;
   ASSERT_EQ(yarp_test::next_event(stuck, d, pending), E::message);
-  EXPECT_EQ(out.stats().messages_out, 0);
-  EXPECT_EQ(out.output_count(), 1u);
+  EXPECT_EQ(out.stats().messages_out, 20);
+  EXPECT_EQ(out.output_count(), 2u);
   stuck.close();  // lets the port's destructor end at once
+  good.close();
 }
 
 TEST(YarpPort, TheLastMessageReachesABusyReaderWhenThePortCloses) {
   const yarp_test::Watchdog watchdog;
   FakeNameServer ns;
   auto o = port_options(ns, "/icv/gaze/mono:o");
-  o.timeout = 10s;  // the ack below may come late on a loaded machine
+  o.timeout = 30s;  // the ack below may come late on a loaded machine
   auto out = std::make_unique<y::Port>(o);
   RawSocket r = turnaround_reader(out->address().port, "/reader");
   ASSERT_TRUE(eventually([&] { return out->output_count() == 1; }));

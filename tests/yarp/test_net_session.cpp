@@ -277,6 +277,8 @@ TEST_F(YarpReplay, OutputPortReplaysYarpWrite) {
   w.write(y::decode_bottle(p.body));
   EXPECT_EQ(reader.receive(sample.size()), sample);  // byte for byte what yarp read accepted
   reader.send(slice(back, 8, 8));
+  // Counted once the writer has read the ack: before the [del] below closes the connection.
+  EXPECT_TRUE(yarp_test::eventually([&] { return w.stats().messages_out == 1; }));
   {
     RawSocket a = admin(port, list_req, list_rep);
     EXPECT_EQ(a.receive_until("<ACK>\r\n"), "(from \"/w\") (to \"/det\") (carrier tcp)\r\n<ACK>\r\n");

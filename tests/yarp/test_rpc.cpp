@@ -38,7 +38,7 @@ y::RpcOptions options_for(const yarp_test::FakeNameServer& ns, const std::string
   y::RpcOptions o;
   o.target = target;
   o.server = {"127.0.0.1", ns.port()};
-  o.timeout = 1000ms;
+  o.timeout = 30s;  // acks and replies from the test's own peers: long, so that load cannot fail them
   return o;
 }
 
