@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -221,16 +222,21 @@ int run_cv(const Flags& f, const std::vector<MethodName>& methods) {
     const loc::LocaliserSpec spec = make_spec(f, method);
     const loc::CvResult r = loc::cross_validate(table, spec, groups, folds);
     results[method.label] = r.report.to_json();
+    std::map<std::string, long> sources;
+    for (const auto s : r.sources) ++sources[loc::to_string(s)];
+    results[method.label]["sources"] = sources;
     for (const auto& t : spec.targets) names.push_back(method.label + "." + t);
     predicted.push_back(r.predictions);
     for (const auto& a : r.report.axes) {
       text << std::left << std::setw(11) << method.label << " " << std::setw(24) << a.name << std::right
            << std::setw(9) << a.mean << std::setw(9) << a.median << std::setw(9) << a.p90 << "\n";
     }
-    if (r.report.missing > 0) {
-      text << std::left << std::setw(11) << method.label << " " << r.report.missing
-           << " rows without a position (no triangulation), not scored\n";
-    }
+    const long all = r.report.rows + r.report.missing;
+    text << std::left << std::setw(11) << method.label << " coverage " << std::setprecision(1)
+         << (all > 0 ? 100.0 * static_cast<double>(r.report.rows) / static_cast<double>(all) : 0.0) << "% ("
+         << r.report.rows << " of " << all << " rows;";
+    for (const auto& [source, count] : sources) text << " " << source << " " << count;
+    text << ")\n";
   }
   if (!f.predictions.empty()) {
     Eigen::Index cols = 3;
@@ -274,9 +280,15 @@ int run_train(const Flags& f) {
   j["trained_on"] = {
       {"data", f.data}, {"rows", table.rows()}, {"seed", f.seed}, {"time", cgpip::utc_timestamp()}};
   cgpip::write_file_atomically(f.out, j.dump(1) + "\n");
-  if (model.triangulation_failures() > 0) {
-    std::cerr << "icv-learn-loc: " << model.triangulation_failures()
-              << " training rows could not be triangulated and were left out\n";
+  if (!model.has_residual()) {
+    std::cerr << "icv-learn-loc: the rays of fewer than 10 training rows meet within the working range: the "
+                 "hybrid is its learned fallback alone (--refine fits the vergence offset)\n";
+  } else if (model.triangulation_failures() > 0) {
+    std::cerr << "icv-learn-loc: the rays of " << model.triangulation_failures() << " of " << table.rows()
+              << " training rows do not meet within the working range; "
+              << (method.method == loc::Method::hybrid
+                      ? "the residual was fitted without them, and such rows get the learned fallback\n"
+                      : "they are placed at the range clamped into it\n");
   }
   return icv_tools::kExitOk;
 }
@@ -286,10 +298,21 @@ int run_predict(const std::string& model_file, const std::string& data, const st
   const loc::Localiser model =
       loc::Localiser::from_json(cgpip::read_json_file(model_file, "--model"), model_file);
   const loc::Table table = loc::read_csv(data);
-  const Eigen::MatrixXd p = model.predict(table);
-  cgpip::write_file_atomically(out, loc::to_csv(model.spec().targets, p));
+  const loc::Localiser::Prediction p = model.predict_rows(table);
+  // The targets, then where each row's position came from (triangulated, clamped, hybrid, learned).
+  std::vector<std::string> names = model.spec().targets;
+  names.push_back("source");
+  std::ostringstream csv;
+  csv << std::setprecision(17);
+  for (std::size_t c = 0; c < names.size(); ++c) csv << (c ? "," : "") << names[c];
+  csv << "\n";
   long missing = 0;
-  for (Eigen::Index r = 0; r < p.rows(); ++r) missing += p.row(r).allFinite() ? 0 : 1;
+  for (Eigen::Index r = 0; r < p.values.rows(); ++r) {
+    for (Eigen::Index c = 0; c < p.values.cols(); ++c) csv << p.values(r, c) << ",";
+    csv << loc::to_string(p.source[static_cast<std::size_t>(r)]) << "\n";
+    missing += p.values.row(r).allFinite() ? 0 : 1;
+  }
+  cgpip::write_file_atomically(out, csv.str());
   if (missing > 0) std::cerr << "icv-learn-loc: " << missing << " rows without a position (nan)\n";
   return icv_tools::kExitOk;
 }

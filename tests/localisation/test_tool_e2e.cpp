@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "cgpip/dataset.hpp"
 #include "icv/localisation/csv.hpp"
@@ -26,6 +27,22 @@ const std::string kTargets = "katana_x_mm,katana_y_mm,katana_z_mm";
 
 std::string q(const std::string& s) { return "'" + s + "'"; }
 
+// predict's output: the targets (a Table), then the `source` column of each row (into `sources`).
+loc::Table read_predictions(const std::string& file, std::vector<std::string>* sources = nullptr) {
+  std::istringstream lines(icv_test::slurp(file));
+  std::string numbers, line;
+  for (int i = 0; std::getline(lines, line); ++i) {
+    const auto comma = line.rfind(',');
+    if (i == 0) {
+      EXPECT_EQ(line.substr(comma + 1), "source");
+    } else if (sources) {
+      sources->push_back(line.substr(comma + 1));
+    }
+    numbers += line.substr(0, comma) + "\n";
+  }
+  return loc::parse_csv(numbers, file);
+}
+
 }  // namespace
 
 TEST(LearnLocTool, TrainPredictRoundTrip) {
@@ -42,8 +59,10 @@ TEST(LearnLocTool, TrainPredictRoundTrip) {
                          "predict --model " + q(model) + " --data " + q(data.string()) + " --out " + q(pred),
                          dir);
   ASSERT_EQ(r.status, 0) << r.err;
-  const loc::Table p = loc::read_csv(pred), truth = loc::read_csv(data);
+  std::vector<std::string> sources;
+  const loc::Table p = read_predictions(pred, &sources), truth = loc::read_csv(data);
   EXPECT_EQ(p.names, loc::split_names(kTargets, "t"));
+  EXPECT_EQ(sources, std::vector<std::string>(sources.size(), "learned")) << "a network's positions";
   ASSERT_EQ(p.rows(), truth.rows());
   // In-sample: the network has seen these targets.
   const Eigen::MatrixXd err = (p.values - truth.select(p.names)).cwiseAbs();
@@ -197,7 +216,7 @@ TEST(LearnLocTool, HybridWithKernelRidgeResidual) {
                          "predict --model " + q(model) + " --data " + q(data.string()) + " --out " + q(pred),
                          dir);
   ASSERT_EQ(r.status, 0) << r.err;
-  const loc::Table p = loc::read_csv(pred), truth = loc::read_csv(data);
+  const loc::Table p = read_predictions(pred), truth = loc::read_csv(data);
   ASSERT_EQ(p.rows(), truth.rows());
   const Eigen::MatrixXd err = (p.values - truth.select(p.names)).cwiseAbs();
   // In sample: below the out-of-sample figures.
@@ -241,7 +260,7 @@ TEST(LearnLocTool, ArdKernelRidgeModelPredicts) {
         "icv-learn-loc", "predict --model " + q(m) + " --data " + q(data.string()) + " --out " + q(pred),
         dir);
     EXPECT_EQ(p.status, 0) << p.err;
-    const loc::Table t = loc::read_csv(pred), truth = loc::read_csv(data);
+    const loc::Table t = read_predictions(pred), truth = loc::read_csv(data);
     return Eigen::VectorXd((t.values - truth.select(t.names)).cwiseAbs().colwise().mean().transpose());
   };
   const Eigen::VectorXd h = mean_error(model), g = mean_error(geo);

@@ -61,7 +61,8 @@ LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersio
                                   const EncoderOpener& open);
 
 // Writes FrameData::extra["localisation"][NAME] for every filter:
-//   {"x", "y", "z"} (root frame, metres), "frame": "root", "residual_m" (distance between the two rays),
+//   {"x", "y", "z"} (root frame, metres), "frame": "root", "source": "triangulated", "residual_m"
+//   (distance between the two rays),
 //   "left_px", "right_px", "joint_speed_dps" (when known); or {"position": null, "reason": "..."} when there
 //   is no position to give (a blob missing in one eye, no encoder reading near the frame, a joint
 //   faster than config.max_joint_speed, rays that do not meet in front).
@@ -72,7 +73,9 @@ std::unique_ptr<Stage> make_localisation_stage(geometry::StereoCalibration camer
 
 // The same with an icv-learn-loc model: its blob-centre columns get the blob centres (scaled to the
 // model's training resolution), its encoder columns the readings; "x", "y", "z" are its targets in
-// metres (divided by the model's units per metre), in the model's frame ("frame": "model").
+// metres (divided by the model's units per metre), in the model's frame ("frame": "model"), and
+// "source" where the position came from (localisation::Source: "triangulated", "clamped", "hybrid",
+// "learned").
 // Throws cgpip::InputError naming `what` when the model needs an input icv-run cannot give or
 // does not predict a 3D position.
 std::unique_ptr<Stage> make_model_localisation_stage(localisation::Localiser model, LocalisationConfig config,

@@ -100,7 +100,11 @@ double quantile(std::vector<double> values, double q) {
 nlohmann::json ErrorReport::to_json() const {
   nlohmann::json a = nlohmann::json::object();
   for (const auto& e : axes) a[e.name] = {{"mean", e.mean}, {"median", e.median}, {"p90", e.p90}};
-  return {{"rows", rows}, {"missing", missing}, {"abs_error", a}};
+  const long all = rows + missing;
+  return {{"rows", rows},
+          {"missing", missing},
+          {"coverage", all > 0 ? static_cast<double>(rows) / static_cast<double>(all) : 0.0},
+          {"abs_error", a}};
 }
 
 ErrorReport error_report(const Eigen::MatrixXd& predicted, const Eigen::MatrixXd& truth,

@@ -1,6 +1,7 @@
 // The geometric localiser's parts: triangulating rows through the kinematics (with a correction),
 // and fitting that correction to taught rows.
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -42,8 +43,9 @@ Eigen::Matrix3d small_rotation(const Eigen::Vector3d& deg) {
       .toRotationMatrix();
 }
 
-Eigen::MatrixXd triangulate_columns(const GeometryColumns& c, const GeometrySpec& g,
-                                    const GeometryCorrection& k) {
+// Every row's two rays, in target units: where they meet in front of both eyes (NaN where they do
+// not), and the cyclopean ray with an inverse range for the rows where they do not.
+RowRays cast_columns(const GeometryColumns& c, const GeometrySpec& g, const GeometryCorrection& k) {
   // Encoders as recorded, offsets and all: no clamping to the joint limits.
   const geo::EyeKinematics kinematics(g.head_version, geo::LimitPolicy::ignore);
   Eigen::Isometry3d left_fix = Eigen::Isometry3d::Identity(), right_fix = Eigen::Isometry3d::Identity();
@@ -59,8 +61,12 @@ Eigen::MatrixXd triangulate_columns(const GeometryColumns& c, const GeometrySpec
       adjust(g.cameras->left, k.focal_change_percent(0), k.k1_change_hundredths(0));
   const geo::PinholeCamera right_cam =
       adjust(g.cameras->right, k.focal_change_percent(1), k.k1_change_hundredths(1));
-  Eigen::MatrixXd out = Eigen::MatrixXd::Constant(c.lp.rows(), 3, std::numeric_limits<double>::quiet_NaN());
-  for (Eigen::Index r = 0; r < c.lp.rows(); ++r) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Index n = c.lp.rows();
+  RowRays out{Eigen::MatrixXd::Constant(n, 3, nan), Eigen::MatrixXd::Constant(n, 3, nan),
+              Eigen::MatrixXd::Constant(n, 3, nan), Eigen::VectorXd::Constant(n, nan)};
+  const double unit = g.target_units_per_metre;
+  for (Eigen::Index r = 0; r < n; ++r) {
     geo::Encoders enc;
     const Eigen::Matrix<double, 9, 1> gain = (1.0 + k.encoder_gain_percent.array() / 100.0).matrix();
     enc.head_deg = c.head.row(r).transpose().cwiseProduct(gain.head<6>()) + k.encoder_offsets_deg.head<6>();
@@ -68,20 +74,69 @@ Eigen::MatrixXd triangulate_columns(const GeometryColumns& c, const GeometrySpec
     try {
       const geo::EyePoses poses = kinematics.eye_poses(enc);
       const geo::StereoView view(poses.left * left_fix, poses.right * right_fix, left_cam, right_cam);
-      if (const auto tri = view.triangulate(c.lp.row(r).transpose(), c.rp.row(r).transpose())) {
-        out.row(r) = tri->point.transpose() * g.target_units_per_metre;
+      const geo::Ray left = view.ray(geo::Eye::left, c.lp.row(r).transpose());
+      const geo::Ray right = view.ray(geo::Eye::right, c.rp.row(r).transpose());
+      const Eigen::Vector3d origin = (left.origin + right.origin) / 2.0;
+      out.origin.row(r) = origin.transpose() * unit;
+      if (const auto tri = geo::triangulate(left, right)) {
+        out.point.row(r) = tri->point.transpose() * unit;
+        const Eigen::Vector3d to = tri->point - origin;
+        out.direction.row(r) = to.normalized().transpose();
+        out.inverse_range(r) = 1.0 / (to.norm() * unit);
+        continue;
       }
+      out.direction.row(r) = (left.direction + right.direction).normalized().transpose();
+      // The closest approach of the two lines, however far behind the eyes: its mean distance
+      // along them, signed. Parallel rays meet at infinity (inverse range 0), diverging ones behind.
+      const Eigen::Vector3d w = left.origin - right.origin;
+      const double b = left.direction.dot(right.direction);
+      const double d = left.direction.dot(w), e = right.direction.dot(w);
+      const double denom = 1.0 - b * b;
+      const double along = denom > 1e-12 ? ((b * e - d) + (e - b * d)) / (2.0 * denom) : 0.0;
+      out.inverse_range(r) = along != 0.0 ? 1.0 / (along * unit) : 0.0;
     } catch (const std::domain_error&) {
-      // A pixel the distortion model cannot invert: no position, rather than a made-up one.
+      // A pixel the distortion model cannot invert: no ray, so no position rather than a made-up one.
     }
   }
   return out;
+}
+
+Eigen::MatrixXd triangulate_columns(const GeometryColumns& c, const GeometrySpec& g,
+                                    const GeometryCorrection& k) {
+  return cast_columns(c, g, k).point;
 }
 
 }  // namespace
 
 Eigen::MatrixXd triangulate_rows(const Table& table, const GeometrySpec& g) {
   return triangulate_columns(columns_of(table, g), g, g.correction);
+}
+
+RowRays cast_rows(const Table& table, const GeometrySpec& g) {
+  return cast_columns(columns_of(table, g), g, g.correction);
+}
+
+GeometricEstimate clamp_to_range(const RowRays& rays, double min_range, double max_range) {
+  const Eigen::Index n = rays.point.rows();
+  GeometricEstimate out{Eigen::MatrixXd::Constant(n, 3, std::numeric_limits<double>::quiet_NaN()),
+                        std::vector<Source>(static_cast<std::size_t>(n), Source::none)};
+  const double lo = 1.0 / max_range, hi = 1.0 / min_range;  // in inverse range
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const double inv = rays.inverse_range(r);
+    if (!std::isfinite(inv) || !rays.origin.row(r).allFinite()) continue;
+    const bool met = rays.point.row(r).allFinite();
+    if (met && inv >= lo && inv <= hi) {
+      out.point.row(r) = rays.point.row(r);
+      out.source[static_cast<std::size_t>(r)] = Source::triangulated;
+      continue;
+    }
+    // Parallel, diverging (behind the eyes), nearer or farther than the working range: the
+    // nearest range of it along the rays' mean direction. Diverging rays clamp to its far end.
+    const double range = 1.0 / std::clamp(inv, lo, hi);
+    out.point.row(r) = rays.origin.row(r) + range * rays.direction.row(r);
+    out.source[static_cast<std::size_t>(r)] = Source::clamped;
+  }
+  return out;
 }
 
 RigidTransform refine_geometry(const Table& table, GeometrySpec& g, const Eigen::MatrixXd& targets) {

@@ -40,20 +40,10 @@ void require_columns(const std::vector<std::string>& cols, std::size_t n, const 
   }
 }
 
-// The network's inputs: the chosen columns, and for the hybrid the geometric estimate too.
-Eigen::MatrixXd network_inputs(const Table& table, const LocaliserSpec& spec,
-                               const Eigen::MatrixXd& geometric) {
-  const Eigen::MatrixXd x = table.select(spec.inputs);
-  if (spec.method != Method::hybrid) return x;
-  Eigen::MatrixXd out(x.rows(), x.cols() + 3);
-  out << x, geometric;
-  return out;
-}
-
 // The kernel ridge's relevance groups (KrrOptions::input_groups): the blob centres share one
 // length scale (they are one measurement, in pixels), the geometric estimate another, and every
 // other input (an encoder) has its own.
-std::vector<int> relevance_groups(const LocaliserSpec& spec) {
+std::vector<int> relevance_groups(const LocaliserSpec& spec, bool with_geometric) {
   std::vector<int> ids;
   const auto& g = spec.geometry;
   for (std::size_t i = 0; i < spec.inputs.size(); ++i) {
@@ -62,7 +52,7 @@ std::vector<int> relevance_groups(const LocaliserSpec& spec) {
                       std::find(g.right_px.begin(), g.right_px.end(), name) != g.right_px.end();
     ids.push_back(blob ? 0 : static_cast<int>(i) + 2);
   }
-  if (spec.method == Method::hybrid) ids.insert(ids.end(), 3, 1);
+  if (with_geometric) ids.insert(ids.end(), 3, 1);
   return ids;
 }
 
@@ -88,7 +78,85 @@ Eigen::MatrixXd pick(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& 
   return out;
 }
 
+// Trains the spec's learners (kernel ridge and/or the network ensemble) from x to t.
+void train_learners(const Eigen::MatrixXd& x, const Eigen::MatrixXd& t, const std::vector<long>& groups,
+                    const LocaliserSpec& spec, bool with_geometric, std::vector<Mlp>& networks,
+                    std::vector<KernelRidge>& kernel_ridge) {
+  if (uses_kernel_ridge(spec)) {
+    KernelRidge k;
+    KrrOptions o = spec.krr;
+    if (o.input_groups.empty()) o.input_groups = relevance_groups(spec, with_geometric);
+    k.train(x, t, groups, o);
+    kernel_ridge.push_back(std::move(k));
+  }
+  for (int i = 0; i < (uses_networks(spec) ? spec.ensemble : 0); ++i) {
+    TrainOptions o = spec.training;
+    o.seed = spec.training.seed + 7919ULL * static_cast<std::uint64_t>(i);
+    Mlp net;
+    net.train(x, t, groups, o);
+    networks.push_back(std::move(net));
+  }
+}
+
+// The learners' estimate: the ensemble's mean, the kernel ridge's, or (Residual::both) the mean of
+// the two.
+Eigen::MatrixXd predict_learners(const std::vector<Mlp>& networks,
+                                 const std::vector<KernelRidge>& kernel_ridge, const Eigen::MatrixXd& x,
+                                 Eigen::Index outputs) {
+  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(x.rows(), outputs);
+  if (!networks.empty()) {
+    for (const auto& net : networks) p += net.predict(x);
+    p /= static_cast<double>(networks.size());
+  }
+  if (!kernel_ridge.empty()) {
+    const Eigen::MatrixXd k = kernel_ridge.front().predict(x);
+    p = networks.empty() ? k : Eigen::MatrixXd(0.5 * (p + k));
+  }
+  return p;
+}
+
+std::vector<long> groups_of_rows(const std::vector<long>& groups, const std::vector<Eigen::Index>& rows) {
+  if (groups.empty()) return one_group_per_row(static_cast<Eigen::Index>(rows.size()));
+  std::vector<long> g;
+  for (Eigen::Index r : rows) g.push_back(groups[static_cast<std::size_t>(r)]);
+  return g;
+}
+
+// The span of the training targets' distances from the eyes (in the root frame, target units),
+// widened by 10%: where positions are expected.
+std::pair<double, double> target_range(const RowRays& rays, const Eigen::MatrixXd& y, const RigidTransform& t,
+                                       const std::string& source) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  const Eigen::Matrix3d back = t.rotation.transpose() / t.scale;
+  for (Eigen::Index r = 0; r < y.rows(); ++r) {
+    if (!rays.origin.row(r).allFinite()) continue;
+    const Eigen::Vector3d root = back * (y.row(r).transpose() - t.translation);
+    const double d = (root - rays.origin.row(r).transpose()).norm();
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  if (!(hi > 0.0) || !std::isfinite(lo))
+    throw cgpip::InputError(source + ": no training row has rays in both eyes");
+  return {0.9 * lo, 1.1 * hi};
+}
+
 }  // namespace
+
+const char* to_string(Source s) {
+  switch (s) {
+    case Source::none:
+      return "none";
+    case Source::triangulated:
+      return "triangulated";
+    case Source::clamped:
+      return "clamped";
+    case Source::hybrid:
+      return "hybrid";
+    case Source::learned:
+      return "learned";
+  }
+  return "?";
+}
 
 const char* to_string(Method m) {
   switch (m) {
@@ -141,6 +209,7 @@ Json GeometrySpec::to_json() const {
          {"fit_scale", fit_scale},
          {"refine", refine},
          {"correction", correction.to_json()}};
+  if (working_range_m) j["working_range_m"] = {working_range_m->first, working_range_m->second};
   if (cameras) {
     j["cameras"] = {{"source", cameras->source},
                     {"left", camera_to_json(cameras->left)},
@@ -162,6 +231,13 @@ GeometrySpec GeometrySpec::from_json(const Json& j, const std::string& what) {
     g.target_units_per_metre = j.at("target_units_per_metre").get<double>();
     g.fit_scale = j.at("fit_scale").get<bool>();
     g.refine = j.value("refine", false);
+    if (j.contains("working_range_m")) {
+      const auto r = j["working_range_m"].get<std::vector<double>>();
+      if (r.size() != 2 || !(r[0] > 0.0) || !(r[1] >= r[0]) || !std::isfinite(r[1]))
+        throw cgpip::InputError(what +
+                                ": geometry: working_range_m must be [min, max] metres, 0 < min <= max");
+      g.working_range_m = std::make_pair(r[0], r[1]);
+    }
     if (j.contains("correction")) g.correction = GeometryCorrection::from_json(j["correction"], what);
     if (j.contains("cameras")) {
       const Json& c = j["cameras"];
@@ -182,77 +258,111 @@ Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const 
   if (spec.targets.empty()) throw cgpip::InputError("--targets: no target columns");
   const Eigen::MatrixXd y = table.select(spec.targets);
   Eigen::MatrixXd geometric;
-  std::vector<Eigen::Index> usable(static_cast<std::size_t>(table.rows()));
-  for (Eigen::Index r = 0; r < table.rows(); ++r) usable[static_cast<std::size_t>(r)] = r;
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(table.rows()));
+  for (Eigen::Index r = 0; r < table.rows(); ++r) all[static_cast<std::size_t>(r)] = r;
+  std::vector<Eigen::Index> usable = all;
+  if (spec.method != Method::geometric && spec.inputs.empty())
+    throw cgpip::InputError("--inputs: no input columns");
+  if (spec.ensemble < 1) throw cgpip::InputError("--ensemble: at least 1 network");
   if (uses_geometry(spec.method)) {
     require_columns(spec.targets, 3, "--targets (geometric and hybrid localise in 3D)");
-    if (spec.geometry.refine) {
-      loc.transform_ = refine_geometry(table, loc.spec_.geometry, y);
+    GeometrySpec& g = loc.spec_.geometry;
+    if (g.refine) loc.transform_ = refine_geometry(table, g, y);
+    const RowRays rays = cast_rows(table, g);
+    const std::vector<Eigen::Index> met = finite_rows(rays.point);
+    if (met.size() < 3 && spec.method == Method::hybrid) {
+      usable.clear();  // no frame to fit: the hybrid will be its fallback alone
+    } else {
+      if (met.size() < 3) {
+        throw cgpip::InputError(
+            table.source +
+            ": the rays of fewer than 3 rows meet in front of the eyes, too few to fit the "
+            "transform to the targets (--refine also fits the vergence offset)");
+      }
+      if (!g.refine) loc.transform_ = fit_rigid_trimmed(pick(rays.point, met), pick(y, met), g.fit_scale);
+      const auto [lo, hi] = target_range(rays, y, loc.transform_, table.source);
+      g.working_range_m = std::make_pair(lo / g.target_units_per_metre, hi / g.target_units_per_metre);
+      const GeometricEstimate estimate = clamp_to_range(rays, lo, hi);
+      geometric = loc.transform_.apply_rows(estimate.point);
+      usable.clear();
+      for (Eigen::Index r : all) {
+        if (estimate.source[static_cast<std::size_t>(r)] == Source::triangulated) usable.push_back(r);
+      }
     }
-    const Eigen::MatrixXd root = triangulate_rows(table, loc.spec_.geometry);
-    usable = finite_rows(root);
     loc.failures_ = table.rows() - static_cast<long>(usable.size());
-    if (usable.size() < 3)
-      throw cgpip::InputError(table.source + ": fewer than 3 rows could be triangulated");
-    if (!spec.geometry.refine) {
-      loc.transform_ = fit_rigid_trimmed(pick(root, usable), pick(y, usable), spec.geometry.fit_scale);
-    }
-    geometric = loc.transform_.apply_rows(root);
   }
   if (spec.method == Method::geometric) return loc;
-  if (spec.inputs.empty()) throw cgpip::InputError("--inputs: no input columns");
-  const Eigen::MatrixXd x = network_inputs(table, spec, geometric);
-  Eigen::MatrixXd target = y;
-  if (spec.method == Method::hybrid) target = y - geometric;
-  std::vector<long> g;
-  for (Eigen::Index r : usable) {
-    if (!groups.empty()) g.push_back(groups[static_cast<std::size_t>(r)]);
+  const Eigen::MatrixXd x = table.select(spec.inputs);
+  if (spec.method != Method::hybrid) {
+    train_learners(x, y, groups_of_rows(groups, all), spec, false, loc.networks_, loc.kernel_ridge_);
+    return loc;
   }
-  if (groups.empty()) g = one_group_per_row(static_cast<Eigen::Index>(usable.size()));
-  if (spec.ensemble < 1) throw cgpip::InputError("--ensemble: at least 1 network");
-  const Eigen::MatrixXd xu = pick(x, usable), tu = pick(target, usable);
-  if (uses_kernel_ridge(spec)) {
-    KernelRidge k;
-    KrrOptions o = spec.krr;
-    if (o.input_groups.empty()) o.input_groups = relevance_groups(spec);
-    k.train(xu, tu, g, o);
-    loc.kernel_ridge_.push_back(std::move(k));
+  // The fallback, for the rows whose rays do not meet within the working range: the same learner on
+  // the raw inputs, from every training row.
+  train_learners(x, y, groups_of_rows(groups, all), spec, false, loc.fallback_networks_,
+                 loc.fallback_kernel_ridge_);
+  // The residual, on the triangulated rows; with fewer than kMinResidualRows of them, none (the
+  // hybrid is its fallback alone: has_residual() false).
+  constexpr std::size_t kMinResidualRows = 10;
+  if (usable.size() < kMinResidualRows) {
+    loc.failures_ = table.rows();
+    return loc;
   }
-  for (int i = 0; i < (uses_networks(spec) ? spec.ensemble : 0); ++i) {
-    TrainOptions o = spec.training;
-    o.seed = spec.training.seed + 7919ULL * static_cast<std::uint64_t>(i);
-    Mlp net;
-    net.train(xu, tu, g, o);
-    loc.networks_.push_back(std::move(net));
-  }
+  Eigen::MatrixXd xg(x.rows(), x.cols() + 3);
+  xg << x, geometric;
+  train_learners(pick(xg, usable), pick(y - geometric, usable), groups_of_rows(groups, usable), spec, true,
+                 loc.networks_, loc.kernel_ridge_);
   return loc;
 }
 
-Eigen::MatrixXd Localiser::predict(const Table& table) const {
-  Eigen::MatrixXd geometric;
-  if (uses_geometry(spec_.method)) {
-    geometric = transform_.apply_rows(triangulate_rows(table, spec_.geometry));
-    if (spec_.method == Method::geometric) return geometric;
+Localiser::Prediction Localiser::predict_rows(const Table& table) const {
+  const Eigen::Index n = table.rows(), outputs = static_cast<Eigen::Index>(spec_.targets.size());
+  Prediction out{Eigen::MatrixXd::Constant(n, outputs, std::numeric_limits<double>::quiet_NaN()),
+                 std::vector<Source>(static_cast<std::size_t>(n), Source::none)};
+  if (!uses_geometry(spec_.method)) {
+    out.values = predict_learners(networks_, kernel_ridge_, table.select(spec_.inputs), outputs);
+    std::fill(out.source.begin(), out.source.end(), Source::learned);
+    return out;
   }
-  const Eigen::MatrixXd x = network_inputs(table, spec_, geometric);
-  Eigen::MatrixXd out =
-      Eigen::MatrixXd::Constant(table.rows(), static_cast<Eigen::Index>(spec_.targets.size()),
-                                std::numeric_limits<double>::quiet_NaN());
-  const std::vector<Eigen::Index> rows = finite_rows(x);
-  const Eigen::MatrixXd xr = pick(x, rows);
-  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(xr.rows(), out.cols());
-  if (!networks_.empty()) {
-    for (const auto& net : networks_) p += net.predict(xr);
-    p /= static_cast<double>(networks_.size());
+  const GeometrySpec& g = spec_.geometry;
+  if (!has_residual()) {  // a hybrid trained where too few rays met: its fallback only
+    out.values =
+        predict_learners(fallback_networks_, fallback_kernel_ridge_, table.select(spec_.inputs), outputs);
+    std::fill(out.source.begin(), out.source.end(), Source::learned);
+    return out;
   }
-  if (!kernel_ridge_.empty()) {
-    // Residual::both: the ensemble's mean and the kernel ridge, weighted equally.
-    const Eigen::MatrixXd k = kernel_ridge_.front().predict(xr);
-    p = networks_.empty() ? k : Eigen::MatrixXd(0.5 * (p + k));
+  const RowRays rays = cast_rows(table, g);
+  GeometricEstimate estimate;
+  if (g.working_range_m) {
+    estimate = clamp_to_range(rays, g.working_range_m->first * g.target_units_per_metre,
+                              g.working_range_m->second * g.target_units_per_metre);
+  } else {  // a model written before the working range: the rows whose rays meet, as it was trained
+    estimate.point = rays.point;
+    for (Eigen::Index r = 0; r < n; ++r)
+      estimate.source.push_back(rays.point.row(r).allFinite() ? Source::triangulated : Source::none);
   }
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    out.row(rows[i]) = p.row(static_cast<Eigen::Index>(i));
-    if (spec_.method == Method::hybrid) out.row(rows[i]) += geometric.row(rows[i]);
+  const Eigen::MatrixXd geometric = transform_.apply_rows(estimate.point);
+  if (spec_.method == Method::geometric) return {geometric, estimate.source};
+  const Eigen::MatrixXd x = table.select(spec_.inputs);
+  std::vector<Eigen::Index> triangulated, other;
+  for (Eigen::Index r = 0; r < n; ++r)
+    (estimate.source[static_cast<std::size_t>(r)] == Source::triangulated ? triangulated : other)
+        .push_back(r);
+  Eigen::MatrixXd xg(n, x.cols() + 3);
+  xg << x, geometric;
+  const Eigen::MatrixXd residual =
+      predict_learners(networks_, kernel_ridge_, pick(xg, triangulated), outputs);
+  for (std::size_t i = 0; i < triangulated.size(); ++i) {
+    out.values.row(triangulated[i]) =
+        geometric.row(triangulated[i]) + residual.row(static_cast<Eigen::Index>(i));
+    out.source[static_cast<std::size_t>(triangulated[i])] = Source::hybrid;
+  }
+  if (other.empty() || (fallback_networks_.empty() && fallback_kernel_ridge_.empty())) return out;
+  const Eigen::MatrixXd learned =
+      predict_learners(fallback_networks_, fallback_kernel_ridge_, pick(x, other), outputs);
+  for (std::size_t i = 0; i < other.size(); ++i) {
+    out.values.row(other[i]) = learned.row(static_cast<Eigen::Index>(i));
+    out.source[static_cast<std::size_t>(other[i])] = Source::learned;
   }
   return out;
 }
@@ -263,11 +373,22 @@ Json Localiser::to_json() const {
   if (spec_.image_width > 0) j["image_size"] = {spec_.image_width, spec_.image_height};
   if (uses_geometry(spec_.method)) j["transform"] = transform_.to_json();
   if (spec_.method == Method::hybrid) j["residual"] = to_string(spec_.residual);
+  if (!has_residual()) j["geometry_fitted"] = false;
   if (!kernel_ridge_.empty()) j["kernel_ridge"] = kernel_ridge_.front().to_json();
   if (!networks_.empty()) {
     Json nets = Json::array();
     for (const auto& net : networks_) nets.push_back(net.to_json());
     j["networks"] = nets;
+  }
+  if (!fallback_networks_.empty() || !fallback_kernel_ridge_.empty()) {
+    Json f = Json::object();
+    if (!fallback_kernel_ridge_.empty()) f["kernel_ridge"] = fallback_kernel_ridge_.front().to_json();
+    if (!fallback_networks_.empty()) {
+      Json nets = Json::array();
+      for (const auto& net : fallback_networks_) nets.push_back(net.to_json());
+      f["networks"] = nets;
+    }
+    j["fallback"] = f;
   }
   return j;
 }
@@ -305,13 +426,16 @@ Localiser Localiser::from_json(const Json& j, const std::string& what) {
     const auto extra = loc.spec_.method == Method::hybrid ? 3 : 0;
     const auto n_in = static_cast<Eigen::Index>(loc.spec_.inputs.size()) + extra;
     const auto n_out = static_cast<Eigen::Index>(loc.spec_.targets.size());
-    if (uses_kernel_ridge(loc.spec_)) {
+    const bool fitted = j.value("geometry_fitted", true);
+    if (!fitted && (loc.spec_.method != Method::hybrid || !j.contains("fallback")))
+      throw cgpip::InputError(what + ": \"geometry_fitted\": false needs a hybrid with a \"fallback\"");
+    if (fitted && uses_kernel_ridge(loc.spec_)) {
       KernelRidge k = KernelRidge::from_json(j.at("kernel_ridge"), what);
       if (k.inputs() != n_in || k.outputs() != n_out)
         throw cgpip::InputError(what + ": the kernel ridge's size does not match its inputs and targets");
       loc.kernel_ridge_.push_back(std::move(k));
     }
-    if (uses_networks(loc.spec_)) {
+    if (fitted && uses_networks(loc.spec_)) {
       const Json& nets = j.at("networks");
       if (!nets.is_array() || nets.empty())
         throw cgpip::InputError(what + ": \"networks\" must be a non-empty array");
@@ -324,6 +448,30 @@ Localiser Localiser::from_json(const Json& j, const std::string& what) {
       }
       loc.spec_.ensemble = static_cast<int>(loc.networks_.size());
     }
+    // The hybrid's fallback on the raw inputs (absent in models written before it).
+    if (loc.spec_.method == Method::hybrid && j.contains("fallback")) {
+      const Json& f = j["fallback"];
+      const auto n_raw = static_cast<Eigen::Index>(loc.spec_.inputs.size());
+      if (uses_kernel_ridge(loc.spec_)) {
+        KernelRidge k = KernelRidge::from_json(f.at("kernel_ridge"), what);
+        if (k.inputs() != n_raw || k.outputs() != n_out)
+          throw cgpip::InputError(what +
+                                  ": the fallback kernel ridge's size does not match its inputs and targets");
+        loc.fallback_kernel_ridge_.push_back(std::move(k));
+      }
+      if (uses_networks(loc.spec_)) {
+        const Json& nets = f.at("networks");
+        if (!nets.is_array() || nets.empty())
+          throw cgpip::InputError(what + ": \"fallback\": \"networks\" must be a non-empty array");
+        for (const auto& n : nets) {
+          Mlp net = Mlp::from_json(n, what);
+          if (net.inputs() != n_raw || net.outputs() != n_out)
+            throw cgpip::InputError(what +
+                                    ": the fallback network's size does not match its inputs and targets");
+          loc.fallback_networks_.push_back(std::move(net));
+        }
+      }
+    }
     return loc;
   } catch (const Json::exception& e) {
     throw cgpip::InputError(what + ": " + e.what());
@@ -332,10 +480,11 @@ Localiser Localiser::from_json(const Json& j, const std::string& what) {
 
 CvResult cross_validate(const Table& table, const LocaliserSpec& spec, const std::vector<long>& groups,
                         const std::vector<int>& folds) {
-  CvResult result{spec.method, {}, Eigen::MatrixXd()};
+  CvResult result{spec.method, {}, Eigen::MatrixXd(), {}};
   const Eigen::MatrixXd truth = table.select(spec.targets);
   result.predictions =
       Eigen::MatrixXd::Constant(truth.rows(), truth.cols(), std::numeric_limits<double>::quiet_NaN());
+  result.sources.assign(static_cast<std::size_t>(truth.rows()), Source::none);
   int k = 0;
   for (int f : folds) k = std::max(k, f + 1);
   for (int fold = 0; fold < k; ++fold) {
@@ -351,9 +500,11 @@ CvResult cross_validate(const Table& table, const LocaliserSpec& spec, const std
     }
     if (test_rows.empty()) continue;
     const Localiser loc = Localiser::train(table.subset(train_rows), spec, train_groups);
-    const Eigen::MatrixXd p = loc.predict(table.subset(test_rows));
-    for (std::size_t i = 0; i < test_rows.size(); ++i)
-      result.predictions.row(test_rows[i]) = p.row(static_cast<Eigen::Index>(i));
+    const Localiser::Prediction p = loc.predict_rows(table.subset(test_rows));
+    for (std::size_t i = 0; i < test_rows.size(); ++i) {
+      result.predictions.row(test_rows[i]) = p.values.row(static_cast<Eigen::Index>(i));
+      result.sources[static_cast<std::size_t>(test_rows[i])] = p.source[i];
+    }
   }
   result.report = error_report(result.predictions, truth, spec.targets);
   return result;

@@ -163,11 +163,8 @@ class GeometricLocalisation final : public LocalisationStage {
     nlohmann::json locate(cv::Point2d l, cv::Point2d r) const override {
       const auto t = view.triangulate({l.x, l.y}, {r.x, r.y});
       if (!t) return {{"position", nullptr}, {"reason", "the two rays do not meet in front of the eyes"}};
-      return {{"x", t->point.x()},
-              {"y", t->point.y()},
-              {"z", t->point.z()},
-              {"frame", "root"},
-              {"residual_m", t->residual}};
+      return {{"x", t->point.x()}, {"y", t->point.y()},        {"z", t->point.z()},
+              {"frame", "root"},   {"source", "triangulated"}, {"residual_m", t->residual}};
     }
   };
   std::unique_ptr<Locator> at_pose(const Pose& pose) const override {
@@ -266,12 +263,17 @@ class ModelLocalisation final : public LocalisationStage {
       }
       row.values(0, static_cast<Eigen::Index>(c)) = v;
     }
-    const Eigen::MatrixXd p = model_.predict(row);
+    const localisation::Localiser::Prediction pr = model_.predict_rows(row);
+    const Eigen::MatrixXd& p = pr.values;
     if (!p.row(0).allFinite()) {
       return {{"position", nullptr}, {"reason", "the model has no position for this blob pair"}};
     }
     const double unit = spec.geometry.target_units_per_metre;
-    return {{"x", p(0, 0) / unit}, {"y", p(0, 1) / unit}, {"z", p(0, 2) / unit}, {"frame", "model"}};
+    return {{"x", p(0, 0) / unit},
+            {"y", p(0, 1) / unit},
+            {"z", p(0, 2) / unit},
+            {"frame", "model"},
+            {"source", localisation::to_string(pr.source.front())}};
   }
 
   localisation::Localiser model_;

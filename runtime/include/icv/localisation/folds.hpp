@@ -37,6 +37,7 @@ struct ErrorReport {
   std::vector<AxisErrors> axes;  // one per target, then "3d" (Euclidean) when there are 3 targets
   long rows = 0;                 // rows scored
   long missing = 0;              // rows without a prediction (NaN), left out of the figures
+  // {"rows", "missing", "coverage" (rows / (rows + missing)), "abs_error": {NAME: {mean, median, p90}}}
   nlohmann::json to_json() const;
 };
 
