@@ -29,7 +29,7 @@ struct Flags {
   std::string teacher_centres = "centroid";
   int objects = 0, frames = 30, head_version = 0, antialias = 0, poses_per_target = 10, threads = 0;
   unsigned long long seed = 1;
-  std::optional<double> fps, pixel_noise, encoder_noise, vergence_offset, encoder_rate;
+  std::optional<double> fps, pixel_noise, encoder_noise, vergence_offset, encoder_rate, vergence;
   double teacher_noise = 0.0, camera_latency = 0.0;
   bool json = false, quiet = false;
 };
@@ -80,6 +80,11 @@ sim::Scene build_scene(const Flags& f) {
     std::copy(v.begin(), v.end(), s.noise.torso_offset_deg.begin());
   }
   if (f.vergence_offset) s.noise.head_offset_deg[5] = *f.vergence_offset;
+  if (f.vergence) {
+    if (s.motion.mode != sim::Motion::Mode::random)
+      throw cgpip::InputError("--vergence: only for a random motion (the scene's motion is scripted)");
+    s.motion.head[5] = {*f.vergence, *f.vergence};
+  }
   sim::validate(s, f.scene.empty() ? "the scene" : f.scene);
   return s;
 }
@@ -123,6 +128,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--vergence-offset", f.vergence_offset, "Reported vergence = true + this (degrees)")
       ->check(CLI::Range(-90.0, 90.0));
+  app.add_option("--vergence", f.vergence,
+                 "Hold the true vergence at DEG in every pose (0: parallel eyes); random motion only")
+      ->check(CLI::Range(0.0, 50.0));
   app.add_option("--head-offsets", f.head_offsets,
                  "Offsets of the 6 reported head joints, degrees, comma-separated");
   app.add_option("--torso-offsets", f.torso_offsets,

@@ -93,6 +93,7 @@ TEST(IcvRunLocalisation, TriangulatesTheBallWhereItWas) {
     const Eigen::Vector3d got(loc["x"].get<double>(), loc["y"].get<double>(), loc["z"].get<double>());
     EXPECT_LT((got - scene.truth[i]).norm(), 0.01) << "frame " << i << ": " << loc.dump();
     EXPECT_LT(loc["residual_m"].get<double>(), 0.005);
+    EXPECT_EQ(loc["source"], "triangulated");
   }
 }
 
@@ -196,7 +197,8 @@ void write_teacher_rows(const TempDir& dir, const Eigen::Vector3d& offset) {
 // Trains an icv-learn-loc model (`train_args`: the method and its inputs) on teacher rows offset
 // by a known shift, runs it with icv-run on the rendered recording, and checks every localised
 // frame against the truth in the teacher's frame.
-void expect_model_localises(const std::string& train_args) {
+// `source`: what every position's "source" must say.
+void expect_model_localises(const std::string& train_args, const std::string& source) {
   TempDir dir;
   const Scene scene = render(dir, 4, 2);
   const Eigen::Vector3d offset(0.10, -0.25, 0.40);
@@ -225,6 +227,7 @@ void expect_model_localises(const std::string& train_args) {
     }
     ASSERT_TRUE(loc.contains("x")) << loc.dump();
     EXPECT_EQ(loc["frame"], "model");
+    EXPECT_EQ(loc["source"], source) << loc.dump();
     ++localised;
     const Eigen::Vector3d got(loc["x"].get<double>(), loc["y"].get<double>(), loc["z"].get<double>());
     EXPECT_LT((got - (scene.truth[i] + offset)).norm(), 0.01) << "frame " << i << ": " << loc.dump();
@@ -233,13 +236,14 @@ void expect_model_localises(const std::string& train_args) {
 }
 
 TEST(IcvRunLocalisation, AModelFromIcvLearnLocGivesPositionsInItsTeachersFrame) {
-  expect_model_localises("--method geometric");
+  expect_model_localises("--method geometric", "triangulated");
 }
 
 // A hybrid whose residual is a kernel ridge: the model carries its training rows and weights, and
 // icv-run applies them to live blobs.
 TEST(IcvRunLocalisation, AHybridKernelRidgeModelRunsToo) {
-  expect_model_localises("--method hybrid+krr --inputs img1_cx_px,img1_cy_px,img2_cx_px,img2_cy_px");
+  expect_model_localises("--method hybrid+krr --inputs img1_cx_px,img1_cy_px,img2_cx_px,img2_cy_px",
+                         "hybrid");
 }
 
 TEST(IcvRunLocalisation, BadModelsAreOneLineAndExitStatus2) {

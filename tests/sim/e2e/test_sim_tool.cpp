@@ -300,6 +300,10 @@ TEST(IcvSimTool, BadInputIsOneLineExitStatus2AndNothingWritten) {
       {"--objects 2 --antialias 5" + out, "--antialias"},
       {"--objects 2 --encoder-rate 0" + out, "--encoder-rate"},
       {"--objects 2 --camera-latency -0.1" + out, "--camera-latency"},
+      {"--objects 2 --vergence 51" + out, "--vergence"},
+      {"--scene " + q(std::string(ICV_SOURCE_DIR) + "/datasets/sim/scenes/autolearn-table.json") +
+           " --vergence 0" + out,
+       "--vergence: only for a random motion"},
       {"--objects 2 --teacher " + q(dir / "rows.csv") + " --encoder-rate 100" + out, "not in teacher mode"},
       {"--objects 2", "--out"},
   };
