@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <icv/filters.hpp>
 #include <icv/gaze_port.hpp>
@@ -59,6 +60,7 @@ struct Flags {
   std::string encoder_sync = "linear";
   double camera_latency = 0.0;
   double max_joint_speed = std::numeric_limits<double>::infinity();
+  std::string working_range = "0.15,2";
   std::string world;
   std::vector<std::string> world_ports;
   icv::world::Options world_options;
@@ -136,6 +138,11 @@ void add_flags(CLI::App& app, Flags& f) {
                  "No position for frames taken while a joint turns faster than this, deg/s, or at an "
                  "unknown speed (the pose of a moving head is uncertain); default: no limit")
       ->check(CLI::PositiveNumber);
+  app.add_option("--working-range", f.working_range,
+                 "MIN,MAX metres from the eyes at which objects can be, for --localiser geometric: rays "
+                 "that do not meet within it (parallel eyes, say) give the point at the clamped range "
+                 "(\"source\": \"clamped\"); off: no position for them")
+      ->capture_default_str();
   app.add_option("--world", f.world,
                  "World model (needs --localiser): every object's smoothed position, as JSON lines to FILE "
                  "(- for stdout)");
@@ -223,6 +230,27 @@ std::shared_ptr<const icv::hw::EncoderHistory> encoder_log(const std::string& sp
 }
 
 // --encoders HEAD[,TORSO] and the head version, as the localiser and the gaze stage use them.
+// --working-range MIN,MAX (metres) or off.
+std::optional<std::pair<double, double>> working_range(const std::string& text) {
+  if (text == "off") return std::nullopt;
+  const auto bad = [&] {
+    return cgpip::InputError("--working-range '" + text + "': expected MIN,MAX metres with 0 < MIN <= MAX, or off");
+  };
+  const auto comma = text.find(',');
+  if (comma == std::string::npos) throw bad();
+  double lo = 0, hi = 0;
+  try {
+    std::size_t used_lo = 0, used_hi = 0;
+    lo = std::stod(text.substr(0, comma), &used_lo);
+    hi = std::stod(text.substr(comma + 1), &used_hi);
+    if (used_lo != comma || used_hi != text.size() - comma - 1) throw bad();
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+  if (!(lo > 0.0 && lo <= hi && std::isfinite(hi))) throw bad();
+  return std::make_pair(lo, hi);
+}
+
 icv::LocalisationConfig encoder_config(const Flags& f) {
   icv::LocalisationConfig config = icv::encoder_config(
       f.encoders, f.head_version == 1 ? icv::geometry::HeadVersion::v1 : icv::geometry::HeadVersion::v2,
@@ -234,6 +262,7 @@ icv::LocalisationConfig encoder_config(const Flags& f) {
   }
   config.max_joint_speed = f.max_joint_speed;
   config.camera_latency = f.camera_latency;
+  config.working_range_m = working_range(f.working_range);
   return config;
 }
 

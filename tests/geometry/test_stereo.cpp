@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -138,6 +139,48 @@ TEST(Triangulation, ResidualIsTheDistanceBetweenTheRays) {
   const g::StereoView parallel(g::EyeKinematics(HeadVersion::v1), pinhole(220), g::Encoders{});
   EXPECT_FALSE(parallel.triangulate({160, 120}, {160, 120}));
   EXPECT_FALSE(parallel.triangulate({150, 120}, {170, 120}));  // diverging
+}
+
+// Every pair of rays gets a position within the working range: the meeting point when it is in
+// range, else the clamped range along the rays' mean direction.
+TEST(Triangulation, LocateWithinAWorkingRangeGivesEveryPairAPosition) {
+  const g::Ray left{{0, 0.034, 0}, Eigen::Vector3d(1, -0.068, 0).normalized()};
+  const g::Ray right{{0, -0.034, 0}, Eigen::Vector3d(1, 0.068, 0).normalized()};  // meet at x = 0.5
+  const auto met = g::locate_within(left, right, 0.2, 2.0);
+  EXPECT_FALSE(met.clamped);
+  EXPECT_LT((met.point - Eigen::Vector3d(0.5, 0, 0)).norm(), 1e-12);
+  // Too far for the range, and too near: its nearest end, along the mean direction (+x).
+  const auto near = g::locate_within(left, right, 0.2, 0.3);
+  EXPECT_TRUE(near.clamped);
+  EXPECT_LT((near.point - Eigen::Vector3d(0.3, 0, 0)).norm(), 1e-12);
+  const auto far = g::locate_within(left, right, 0.8, 2.0);
+  EXPECT_TRUE(far.clamped);
+  EXPECT_LT((far.point - Eigen::Vector3d(0.8, 0, 0)).norm(), 1e-12);
+  // Parallel and diverging rays: the far end.
+  const g::Ray ahead_l{{0, 0.034, 0}, {1, 0, 0}}, ahead_r{{0, -0.034, 0}, {1, 0, 0}};
+  const auto parallel = g::locate_within(ahead_l, ahead_r, 0.2, 2.0);
+  EXPECT_TRUE(parallel.clamped);
+  EXPECT_LT((parallel.point - Eigen::Vector3d(2.0, 0, 0)).norm(), 1e-12);
+  const g::Ray out_l{{0, 0.034, 0}, Eigen::Vector3d(1, 0.01, 0).normalized()};
+  const g::Ray out_r{{0, -0.034, 0}, Eigen::Vector3d(1, -0.01, 0).normalized()};
+  const auto diverging = g::locate_within(out_l, out_r, 0.2, 2.0);
+  EXPECT_TRUE(diverging.clamped);
+  EXPECT_LT((diverging.point - Eigen::Vector3d(2.0, 0, 0)).norm(), 1e-12);
+  // Rays whose lines cross behind the eyes (the first pair turned round): the far end along
+  // their mean direction; turned round and mirrored, they meet in front again.
+  const g::Ray turned_l{left.origin, -left.direction}, turned_r{right.origin, -right.direction};
+  EXPECT_FALSE(g::triangulate(turned_l, turned_r));
+  const auto behind = g::locate_within(turned_l, turned_r, 0.2, 2.0);
+  EXPECT_TRUE(behind.clamped);
+  EXPECT_LT((behind.point - Eigen::Vector3d(-2.0, 0, 0)).norm(), 1e-12);
+  const g::Ray back_l{{0, 0.034, 0}, Eigen::Vector3d(-1, -0.068, 0).normalized()};
+  const g::Ray back_r{{0, -0.034, 0}, Eigen::Vector3d(-1, 0.068, 0).normalized()};
+  const auto back = g::locate_within(back_l, back_r, 0.2, 2.0);
+  EXPECT_FALSE(back.clamped);
+  EXPECT_LT((back.point - Eigen::Vector3d(-0.5, 0, 0)).norm(), 1e-12);
+  EXPECT_THROW(g::locate_within(left, right, 0.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(g::locate_within(left, right, 2.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(g::locate_within(left, right, 0.1, std::numeric_limits<double>::infinity()), std::invalid_argument);
 }
 
 // The facts page: one pixel of disparity error is about Z^2/(f B) of depth: 0.8 cm at 35 cm, 1.7 cm

@@ -23,7 +23,9 @@ struct Scene {
 
 // Frames i = 0..n-1 at t = i/30 s: a green ball (radius 7 px) at the projection of a point moving
 // across the table in front of the robot; in frame `hidden` it is drawn only in the left eye.
-Scene render(const TempDir& dir, int n, int hidden) {
+// The head's recorded encoders are `recorded_head` when given (a miscalibrated reading), else the
+// true ones.
+Scene render(const TempDir& dir, int n, int hidden, std::vector<double> recorded_head = {}) {
   fs::create_directories(dir / "left");
   fs::create_directories(dir / "right");
   std::ofstream(dir / "icubEyes.ini") << kTestCamerasIni;
@@ -43,7 +45,7 @@ Scene render(const TempDir& dir, int n, int hidden) {
       for (double x : v) s += (s.empty() ? "" : " ") + std::to_string(x);
       return s;
     };
-    head_log.write_bottle(i, t, t + 0.001, text(head));
+    head_log.write_bottle(i, t, t + 0.001, text(recorded_head.empty() ? head : recorded_head));
     torso_log.write_bottle(i, t, t + 0.001, text(torso));
     // Ahead of the robot (its -x), on a line across the table.
     const Eigen::Vector3d p =
@@ -94,6 +96,47 @@ TEST(IcvRunLocalisation, TriangulatesTheBallWhereItWas) {
     EXPECT_LT((got - scene.truth[i]).norm(), 0.01) << "frame " << i << ": " << loc.dump();
     EXPECT_LT(loc["residual_m"].get<double>(), 0.005);
     EXPECT_EQ(loc["source"], "triangulated");
+  }
+}
+
+TEST(IcvRunLocalisation, RaysThatDoNotMeetGiveTheClampedRangeAndSaySo) {
+  // The eyes verge by 8 degrees, the encoders say -2: each ray turns outwards by 5 degrees and the
+  // two diverge, as with a vergence offset on eyes held almost parallel.
+  TempDir dir;
+  const Scene scene = render(dir, 4, 2, {-20.0, 0.0, 5.0, -10.0, 3.0, -2.0});
+  const std::string args = localise_args(dir) + " --encoders datadumper:" + q(dir / "head") + ",datadumper:" +
+                           q(dir / "torso") + " --detections - --quiet";
+  const auto r = run_tool("icv-run", args + " --working-range 0.2,1.5", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 4u);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& loc = lines[i]["localisation"]["ball"];
+    if (!scene.in_right[i]) {
+      EXPECT_TRUE(loc["position"].is_null()) << "a blob in one eye only still has no position";
+      continue;
+    }
+    ASSERT_TRUE(loc.contains("x")) << "frame " << i << ": " << loc.dump();
+    EXPECT_EQ(loc["source"], "clamped") << loc.dump();
+    EXPECT_DOUBLE_EQ(loc["range_m"].get<double>(), 1.5) << "diverging rays: the far end";
+    // Ahead of the robot, where the ball's direction points.
+    const Eigen::Vector3d got(loc["x"].get<double>(), loc["y"].get<double>(), loc["z"].get<double>());
+    EXPECT_LT(got.x(), scene.truth[i].x()) << loc.dump();
+  }
+  // --working-range off: the old answer, no position.
+  const auto off = run_tool("icv-run", args + " --working-range off", dir);
+  ASSERT_EQ(off.status, 0) << off.err;
+  const auto off_lines = json_lines(off.out);
+  ASSERT_EQ(off_lines.size(), 4u);
+  const auto& none = off_lines[0]["localisation"]["ball"];
+  EXPECT_TRUE(none["position"].is_null()) << none.dump();
+  EXPECT_EQ(none["reason"], "the two rays do not meet in front of the eyes");
+  // Bad ranges: one line naming the flag, exit 2.
+  for (const std::string bad : {"1.5,0.2", "0,1", "x,1", "1", "0.2,1.5m"}) {
+    const auto e = run_tool("icv-run", args + " --working-range " + bad, dir);
+    EXPECT_EQ(e.status, 2) << bad;
+    EXPECT_NE(e.err.find("--working-range '" + bad + "'"), std::string::npos) << e.err;
+    EXPECT_EQ(icv_test::count_lines(e.err), 1) << e.err;
   }
 }
 

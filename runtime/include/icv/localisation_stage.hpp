@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -34,6 +35,10 @@ struct LocalisationConfig {
   // position: images and encoders are not sampled at the same instant, and the pose of a moving
   // head is uncertain.
   double max_joint_speed = std::numeric_limits<double>::infinity();
+  // The geometric stage's distances (metres from the eyes) at which objects can be: rays that do
+  // not meet within them give the point at the clamped range (geometry::locate_within, "source":
+  // "clamped"). Absent: such rays give no position.
+  std::optional<std::pair<double, double>> working_range_m;
   std::vector<std::string> filter_names;
 };
 
@@ -61,11 +66,12 @@ LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersio
                                   const EncoderOpener& open);
 
 // Writes FrameData::extra["localisation"][NAME] for every filter:
-//   {"x", "y", "z"} (root frame, metres), "frame": "root", "source": "triangulated", "residual_m"
-//   (distance between the two rays),
+//   {"x", "y", "z"} (root frame, metres), "frame": "root", "source": "triangulated" with
+//   "residual_m" (distance between the two rays), or "clamped" (config.working_range_m) with the
+//   "range_m" it was clamped to,
 //   "left_px", "right_px", "joint_speed_dps" (when known); or {"position": null, "reason": "..."} when there
 //   is no position to give (a blob missing in one eye, no encoder reading near the frame, a joint
-//   faster than config.max_joint_speed, rays that do not meet in front).
+//   faster than config.max_joint_speed, rays that do not meet in front and no working range).
 // Throws cgpip::InputError at construction when the encoder logs do not fit the chains.
 // `cameras` at their own resolution: they are scaled to each frame's.
 std::unique_ptr<Stage> make_localisation_stage(geometry::StereoCalibration cameras,

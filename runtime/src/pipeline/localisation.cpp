@@ -158,9 +158,25 @@ class GeometricLocalisation final : public LocalisationStage {
 
  private:
   struct Triangulator final : Locator {
-    explicit Triangulator(geometry::StereoView v) : view(std::move(v)) {}
+    Triangulator(geometry::StereoView v, std::optional<std::pair<double, double>> r)
+        : view(std::move(v)), range(r) {}
     geometry::StereoView view;
+    std::optional<std::pair<double, double>> range;
     nlohmann::json locate(cv::Point2d l, cv::Point2d r) const override {
+      if (range) {
+        const geometry::Ray left = view.ray(geometry::Eye::left, {l.x, l.y});
+        const geometry::Ray right = view.ray(geometry::Eye::right, {r.x, r.y});
+        const auto p = geometry::locate_within(left, right, range->first, range->second);
+        nlohmann::json out{{"x", p.point.x()}, {"y", p.point.y()}, {"z", p.point.z()}, {"frame", "root"}};
+        if (p.clamped) {
+          out["source"] = "clamped";
+          out["range_m"] = (p.point - (left.origin + right.origin) / 2.0).norm();
+        } else {
+          out["source"] = "triangulated";
+          out["residual_m"] = p.residual;
+        }
+        return out;
+      }
       const auto t = view.triangulate({l.x, l.y}, {r.x, r.y});
       if (!t) return {{"position", nullptr}, {"reason", "the two rays do not meet in front of the eyes"}};
       return {{"x", t->point.x()}, {"y", t->point.y()},        {"z", t->point.z()},
@@ -169,7 +185,8 @@ class GeometricLocalisation final : public LocalisationStage {
   };
   std::unique_ptr<Locator> at_pose(const Pose& pose) const override {
     const auto cameras = cameras_.scaled_to(pose.image_size.width, pose.image_size.height);
-    return std::make_unique<Triangulator>(geometry::StereoView(kinematics_, cameras, pose.torso, pose.head));
+    return std::make_unique<Triangulator>(geometry::StereoView(kinematics_, cameras, pose.torso, pose.head),
+                                          config_.working_range_m);
   }
 
   geometry::StereoCalibration cameras_;

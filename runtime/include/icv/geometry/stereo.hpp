@@ -40,6 +40,19 @@ struct Triangulation {
 // Midpoint triangulation of two rays; nullopt when they are (nearly) parallel or the closest
 // points lie behind either origin.
 std::optional<Triangulation> triangulate(const Ray& left, const Ray& right);
+// A position for every pair of rays, given the distances at which the object can be (metres from
+// the midpoint of the two origins): the triangulated point when the rays meet in front of both
+// origins within [min_range, max_range]; otherwise (parallel, diverging, meeting behind an eye,
+// nearer or farther than the range) the point at the rays' closest-approach range clamped into
+// it, along their mean direction: parallel and diverging rays give max_range.
+struct RangedPoint {
+  Eigen::Vector3d point;
+  bool clamped = false;  // not the rays' meeting point
+  double residual = 0;   // distance between the rays where they meet (0 when clamped)
+};
+// Throws std::invalid_argument unless 0 < min_range <= max_range, both finite.
+RangedPoint locate_within(const Ray& left, const Ray& right, double min_range, double max_range);
+
 // Where a ray meets a plane; nullopt when it runs parallel to it or meets it behind its origin.
 std::optional<Eigen::Vector3d> intersect(const Ray& ray, const Plane& plane);
 
