@@ -234,7 +234,8 @@ std::shared_ptr<const icv::hw::EncoderHistory> encoder_log(const std::string& sp
 std::optional<std::pair<double, double>> working_range(const std::string& text) {
   if (text == "off") return std::nullopt;
   const auto bad = [&] {
-    return cgpip::InputError("--working-range '" + text + "': expected MIN,MAX metres with 0 < MIN <= MAX, or off");
+    return cgpip::InputError("--working-range '" + text +
+                             "': expected MIN,MAX metres with 0 < MIN <= MAX, or off");
   };
   const auto comma = text.find(',');
   if (comma == std::string::npos) throw bad();

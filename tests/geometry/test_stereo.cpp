@@ -180,7 +180,8 @@ TEST(Triangulation, LocateWithinAWorkingRangeGivesEveryPairAPosition) {
   EXPECT_LT((back.point - Eigen::Vector3d(-0.5, 0, 0)).norm(), 1e-12);
   EXPECT_THROW(g::locate_within(left, right, 0.0, 1.0), std::invalid_argument);
   EXPECT_THROW(g::locate_within(left, right, 2.0, 1.0), std::invalid_argument);
-  EXPECT_THROW(g::locate_within(left, right, 0.1, std::numeric_limits<double>::infinity()), std::invalid_argument);
+  EXPECT_THROW(g::locate_within(left, right, 0.1, std::numeric_limits<double>::infinity()),
+               std::invalid_argument);
 }
 
 // The facts page: one pixel of disparity error is about Z^2/(f B) of depth: 0.8 cm at 35 cm, 1.7 cm

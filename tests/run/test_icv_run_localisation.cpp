@@ -104,8 +104,8 @@ TEST(IcvRunLocalisation, RaysThatDoNotMeetGiveTheClampedRangeAndSaySo) {
   // two diverge, as with a vergence offset on eyes held almost parallel.
   TempDir dir;
   const Scene scene = render(dir, 4, 2, {-20.0, 0.0, 5.0, -10.0, 3.0, -2.0});
-  const std::string args = localise_args(dir) + " --encoders datadumper:" + q(dir / "head") + ",datadumper:" +
-                           q(dir / "torso") + " --detections - --quiet";
+  const std::string args = localise_args(dir) + " --encoders datadumper:" + q(dir / "head") +
+                           ",datadumper:" + q(dir / "torso") + " --detections - --quiet";
   const auto r = run_tool("icv-run", args + " --working-range 0.2,1.5", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto lines = json_lines(r.out);
