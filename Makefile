@@ -6,7 +6,7 @@ DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-
         nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev chromium ccache
 DEMO := out/demo
 # The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
-UNIT_TESTS := test_cgpip test_runtime test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency
+UNIT_TESTS := test_cgpip test_json test_runtime test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency
 
 .PHONY: all deps build test demo bench sanitize fuzz format clean
 

@@ -11,7 +11,7 @@ target_link_libraries(icv_runtime PUBLIC cgpip)
 # icv_pipeline: what runs filters on streams: loading and compiling filters, blobs, the per-frame
 # pipeline, its stages and sinks.
 file(GLOB ICV_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/pipeline/*.cpp)
-add_library(icv_pipeline src/filters.cpp src/filter_compiler.cpp src/blobs.cpp ${ICV_PIPELINE_SOURCES})
+add_library(icv_pipeline src/filters.cpp src/filter_compiler.cpp src/plugin_toolchain.cpp src/blobs.cpp ${ICV_PIPELINE_SOURCES})
 add_library(icvision::pipeline ALIAS icv_pipeline)
 set_target_properties(icv_pipeline PROPERTIES EXPORT_NAME pipeline)
 target_include_directories(icv_pipeline PUBLIC

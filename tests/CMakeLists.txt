@@ -28,6 +28,8 @@ endfunction()
 
 icv_add_test_dir(cgpip test_cgpip unit cgpip)
 icv_add_test_dir(tools test_tools e2e cgpip)
+# Every JSON reader on mutated documents (tests/json/json_mutator.hpp).
+icv_add_test_dir(json test_json unit cgpip icv_bench icv_localisation icv_sim icv_pipeline)
 icv_add_test_dir(runtime test_runtime unit icv_pipeline cgpip)
 icv_add_test_dir(hardware test_hardware unit icv_hardware)
 icv_add_test_dir(yarp test_yarp unit icv_hardware icv_world)

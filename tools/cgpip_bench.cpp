@@ -1,5 +1,6 @@
 // cgpip-bench: score filters on a dataset, or run a suite of evolution tasks against baselines;
 // reports as JSON, Markdown, JUnit and HTML; gates on MCC, speed and regressions.
+#include <cgpip/json_reader.hpp>
 #include <csignal>
 #include <thread>
 
@@ -61,7 +62,8 @@ int finish(nlohmann::json& report, const Outputs& o) {
   if (!o.against.empty()) {
     gates.against = cgpip::read_json_file(o.against, "--against");
     gates.against_file = o.against;
-    if (gates.against->value("schema", "") != "cgpip-bench-report") {
+    if (cgpip::JsonValue(*gates.against, "--against '" + o.against + "'")
+            .optional<std::string>("schema", "") != "cgpip-bench-report") {
       throw cgpip::InputError("--against " + o.against + ": not a cgpip-bench JSON report");
     }
   }

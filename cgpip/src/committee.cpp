@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "cgpip/json_reader.hpp"
+
 namespace cgpip {
 
 void validate(const CommitteeConfig& c) {
@@ -157,37 +159,31 @@ nlohmann::json CommitteeEvolution::checkpoint() const {
 }
 
 void CommitteeEvolution::restore(const nlohmann::json& j, const std::string& origin) {
+  restore(JsonValue(j, origin));
+}
+
+void CommitteeEvolution::restore(const JsonValue& j) {
+  const bool of_committee =
+      j.raw().is_object() && j.optional<std::string>("format", "") == "cgpip-committee-checkpoint";
   if (committee_.members == 1) {
-    if (j.is_object() && j.value("format", std::string()) == "cgpip-committee-checkpoint")
-      throw InputError(origin + ": the checkpoint is of a committee; give the same --committee");
-    evolutions_.front()->restore(j, origin);
+    if (of_committee) j.fail("the checkpoint is of a committee; give the same --committee");
+    evolutions_.front()->restore(j);
     return;
   }
-  try {
-    if (!j.is_object() || j.value("format", std::string()) != "cgpip-committee-checkpoint" ||
-        j.value("version", 0) != 1) {
-      throw InputError(origin +
-                       ": not a committee checkpoint; give the same --committee as the run it was made by");
-    }
-    if (j.at("members").get<int>() != committee_.members || j.at("votes").get<int>() != committee_.votes)
-      throw InputError(origin + ": the checkpoint was made with another --committee or --votes");
-    const auto& states = j.at("states");
-    const auto finished = j.at("finished").get<std::vector<bool>>();
-    if (!states.is_array() || states.empty() ||
-        states.size() > static_cast<std::size_t>(committee_.members) || finished.size() != states.size()) {
-      throw InputError(origin + ": malformed committee checkpoint (members)");
-    }
-    evolutions_.clear();
-    finished_.clear();
-    elapsed_before_ = 0.0;
-    for (std::size_t k = 0; k < states.size(); ++k) {
-      start_member(static_cast<int>(k));
-      evolutions_.back()->restore(states[k], origin + ": member " + std::to_string(k));
-      finished_.back() = finished[k];
-      if (finished[k]) elapsed_before_ += evolutions_.back()->stats().wall_seconds;
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(origin + ": malformed checkpoint (" + std::string(e.what()) + ")");
+  if (!of_committee || j.optional<int>("version", 0) != 1)
+    j.fail("not a committee checkpoint; give the same --committee as the run it was made by");
+  if (j.require<int>("members") != committee_.members || j.require<int>("votes") != committee_.votes)
+    j.fail("the checkpoint was made with another --committee or --votes");
+  const auto states = j["states"].elements(1, static_cast<std::size_t>(committee_.members));
+  const auto finished = j["finished"].elements(states.size(), states.size());
+  evolutions_.clear();
+  finished_.clear();
+  elapsed_before_ = 0.0;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    start_member(static_cast<int>(k));
+    evolutions_.back()->restore(states[k]);
+    finished_.back() = finished[k].boolean();
+    if (finished_.back()) elapsed_before_ += evolutions_.back()->stats().wall_seconds;
   }
 }
 

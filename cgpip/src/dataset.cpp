@@ -12,6 +12,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "cgpip/json_reader.hpp"
+
 namespace fs = std::filesystem;
 
 namespace cgpip {
@@ -20,28 +22,31 @@ namespace {
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
-PairPath pair_from_json(const nlohmann::json& entry, const fs::path& base, const fs::path& file,
-                        const std::string& where) {
-  if (!entry.is_object() || !entry.contains("image") || !entry.contains("mask") ||
-      !entry["image"].is_string() || !entry["mask"].is_string()) {
-    throw InputError(quoted(file) + ": " + where +
-                     " must be an object with string fields 'image' and 'mask'");
-  }
-  return {base / entry["image"].get<std::string>(), base / entry["mask"].get<std::string>()};
+PairPath pair_from_json(const JsonValue& entry, const fs::path& base) {
+  return {base / entry.require<std::string>("image"), base / entry.require<std::string>("mask")};
 }
+
+thread_local std::string last_json_file;
 
 }  // namespace
 
 nlohmann::json read_json_file(const fs::path& file, const std::string& what) {
   const std::string where = (what.empty() ? "" : what + " ") + quoted(file);
+  last_json_file = where;
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) throw InputError(where + ": is a folder, not a JSON file");
   std::ifstream in(file);
   if (!in) throw InputError(where + ": cannot open");
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(where + ": not valid JSON (" + std::string(e.what()) + ")");
+  } catch (const std::ios_base::failure& e) {
+    throw InputError(where + ": cannot read (" + std::string(e.what()) + ")");
   }
 }
+
+const std::string& last_json_file_read() { return last_json_file; }
 
 std::string utc_timestamp() {
   const std::time_t t = std::time(nullptr);
@@ -53,28 +58,23 @@ std::string utc_timestamp() {
 }
 
 Manifest load_manifest(const fs::path& file) {
-  const nlohmann::json j = read_json_file(file);
-  if (!j.is_object()) throw InputError(quoted(file) + ": a manifest must be a JSON object");
-  if (j.value("format", std::string()) != "cgpip-dataset") {
-    throw InputError(quoted(file) + ": 'format' must be \"cgpip-dataset\"");
-  }
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1) {
-    throw InputError(quoted(file) + ": unsupported manifest 'version' (this tool reads version 1)");
-  }
+  const nlohmann::json document = read_json_file(file);
+  return manifest_from_json(JsonValue(document, quoted(file)), file.parent_path(), file.stem().string());
+}
+
+Manifest manifest_from_json(const JsonValue& j, const fs::path& base, const std::string& default_name) {
+  if (j.require<std::string>("format") != "cgpip-dataset") j["format"].fail("expected \"cgpip-dataset\"");
+  if (j.require<int>("version") != 1)
+    j["version"].fail("unsupported manifest version (this tool reads version 1)");
   Manifest m;
-  m.name = j.value("name", file.stem().string());
-  const fs::path base = file.parent_path();
+  m.name = j.optional<std::string>("name", default_name);
   for (const char* key : {"train", "test"}) {
-    if (!j.contains(key)) continue;
-    if (!j[key].is_array()) throw InputError(quoted(file) + ": '" + key + "' must be an array");
+    const auto list = j.find(key);
+    if (!list) continue;
     auto& target = std::string(key) == "train" ? m.train : m.test;
-    std::size_t i = 0;
-    for (const auto& entry : j[key]) {
-      target.push_back(pair_from_json(entry, base, file, std::string(key) + "[" + std::to_string(i++) + "]"));
-    }
+    for (const JsonValue& entry : list->elements()) target.push_back(pair_from_json(entry, base));
   }
-  if (m.train.empty())
-    throw InputError(quoted(file) + ": the manifest has no training pair ('train' is empty)");
+  if (m.train.empty()) j.fail("the manifest has no training pair ('train' is empty)");
   return m;
 }
 

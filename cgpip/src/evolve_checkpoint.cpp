@@ -1,5 +1,6 @@
 // Checkpoints: the search state at a synchronisation, enough to continue the same run exactly.
 #include "cgpip/evolve.hpp"
+#include "cgpip/json_reader.hpp"
 
 namespace cgpip {
 
@@ -75,57 +76,55 @@ nlohmann::json Evolution::checkpoint() const {
   return j;
 }
 
-void Evolution::restore(const nlohmann::json& j, const std::string& origin) {
-  try {
-    if (!j.is_object() || j.value("format", std::string()) != "cgpip-checkpoint" ||
-        j.value("version", 0) != 1) {
-      throw InputError(origin + ": not a cgpip checkpoint (format \"cgpip-checkpoint\", version 1)");
-    }
-    if (j.at("config") != config_json(config_)) {
-      throw InputError(origin + ": the checkpoint was made with other search settings (" +
-                       j.at("config").dump() +
-                       "); give the same --nodes, --islands, --offspring, --mutation-rate, --sync-interval, "
-                       "--seed and --parsimony");
-    }
-    if (j.at("training_fingerprint").get<std::uint64_t>() != training_fingerprint()) {
-      throw InputError(origin + ": the checkpoint was made on other training images or settings");
-    }
-    const auto& jislands = j.at("islands");
-    if (!jislands.is_array() || jislands.size() != islands_.size())
-      throw InputError(origin + ": wrong number of islands");
-    EvalCounters counters;
-    for (std::size_t i = 0; i < islands_.size(); ++i) {
-      const auto& ji = jislands[i];
-      Genome g = genome_from_json(ji.at("genome"), origin + ": island " + std::to_string(i)).genome;
-      if (static_cast<int>(g.nodes.size()) != config_.nodes)
-        throw InputError(origin + ": genome size differs from --nodes");
-      std::array<std::uint64_t, 4> state{};
-      for (std::size_t k = 0; k < 4; ++k) state[k] = ji.at("rng").at(k).get<std::uint64_t>();
-      islands_[i].rng.set_state(state);
-      islands_[i].parent = make_individual(std::move(g), counters);
-    }
-    generation_ = j.at("generation").get<std::int64_t>();
-    elapsed_before_ = j.at("elapsed").get<double>();
-    const auto& js = j.at("stats");
-    stats_.evaluations = js.at("evaluations").get<std::int64_t>();
-    stats_.evaluated = js.at("evaluated").get<std::int64_t>();
-    stats_.skipped_identical = js.at("skipped_identical").get<std::int64_t>();
-    stats_.computed_nodes = js.at("computed_nodes").get<std::int64_t>();
-    stats_.reused_nodes = js.at("reused_nodes").get<std::int64_t>();
-    stats_.wall_seconds = elapsed_before_;
-    best_ = islands_[static_cast<std::size_t>(best_island())].parent;
-    chosen_ = best_;
-    chosen_at_ = stats_.evaluations;
-    syncs_since_choice_ = 0;
-    if (selecting()) {
-      const auto& jc = j.at("chosen");
-      chosen_ =
-          make_individual(genome_from_json(jc.at("genome"), origin + ": chosen genome").genome, counters);
-      chosen_at_ = jc.at("evaluations").get<std::int64_t>();
-      syncs_since_choice_ = jc.at("syncs_since").get<int>();
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(origin + ": malformed checkpoint (" + std::string(e.what()) + ")");
+void Evolution::restore(const nlohmann::json& j, const std::string& origin) { restore(JsonValue(j, origin)); }
+
+void Evolution::restore(const JsonValue& j) {
+  constexpr std::int64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
+  if (j.optional<std::string>("format", "") != "cgpip-checkpoint" || j.optional<int>("version", 0) != 1)
+    j.fail("not a cgpip checkpoint (format \"cgpip-checkpoint\", version 1)");
+  const JsonValue config = j["config"];
+  config.require_object();
+  if (config.raw() != config_json(config_)) {
+    std::string settings = config.raw().dump();
+    if (settings.size() > 200) settings = settings.substr(0, 200) + "...";
+    j.fail("the checkpoint was made with other search settings (" + settings +
+           "); give the same --nodes, --islands, --offspring, --mutation-rate, --sync-interval, --seed and "
+           "--parsimony");
+  }
+  if (j.require<std::uint64_t>("training_fingerprint") != training_fingerprint())
+    j.fail("the checkpoint was made on other training images or settings");
+  const auto jislands = j["islands"].elements(islands_.size(), islands_.size());
+  EvalCounters counters;
+  for (std::size_t i = 0; i < islands_.size(); ++i) {
+    const JsonValue& ji = jislands[i];
+    const JsonValue jg = ji["genome"];
+    Genome g = genome_from_json(jg).genome;
+    if (static_cast<int>(g.nodes.size()) != config_.nodes) jg.fail("genome size differs from --nodes");
+    std::array<std::uint64_t, 4> state{};
+    const JsonValue rng = ji["rng"];
+    rng.size(4, 4);
+    for (std::size_t k = 0; k < 4; ++k) state[k] = rng[k].as<std::uint64_t>();
+    islands_[i].rng.set_state(state);
+    islands_[i].parent = make_individual(std::move(g), counters);
+  }
+  generation_ = j.require<std::int64_t>("generation", 0, kMaxCount);
+  elapsed_before_ = j.require<double>("elapsed", 0.0, 1e12);
+  const JsonValue js = j["stats"];
+  stats_.evaluations = js.require<std::int64_t>("evaluations", 0, kMaxCount);
+  stats_.evaluated = js.require<std::int64_t>("evaluated", 0, kMaxCount);
+  stats_.skipped_identical = js.require<std::int64_t>("skipped_identical", 0, kMaxCount);
+  stats_.computed_nodes = js.require<std::int64_t>("computed_nodes", 0, kMaxCount);
+  stats_.reused_nodes = js.require<std::int64_t>("reused_nodes", 0, kMaxCount);
+  stats_.wall_seconds = elapsed_before_;
+  best_ = islands_[static_cast<std::size_t>(best_island())].parent;
+  chosen_ = best_;
+  chosen_at_ = stats_.evaluations;
+  syncs_since_choice_ = 0;
+  if (selecting()) {
+    const JsonValue jc = j["chosen"];
+    chosen_ = make_individual(genome_from_json(jc["genome"]).genome, counters);
+    chosen_at_ = jc.require<std::int64_t>("evaluations", 0, kMaxCount);
+    syncs_since_choice_ = jc.require<int>("syncs_since", 0, std::numeric_limits<int>::max());
   }
 }
 

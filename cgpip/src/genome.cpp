@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/json_reader.hpp"
 #include "cgpip/rng.hpp"
 
 namespace cgpip {
@@ -250,111 +251,74 @@ nlohmann::json genome_to_json(const Genome& g, const GenomeInfo& info) {
 
 namespace {
 
-template <typename T>
-T field(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.contains(key)) throw InputError(where + ": missing field '" + key + "'");
-  const auto& v = j[key];
-  if constexpr (std::is_same_v<T, std::string>) {
-    if (!v.is_string()) throw InputError(where + ": field '" + key + "' must be a string");
-  } else if constexpr (std::is_integral_v<T>) {
-    if (!v.is_number_integer()) throw InputError(where + ": field '" + key + "' must be an integer");
-    const auto x = v.get<std::int64_t>();
-    if (x < std::numeric_limits<T>::min() || x > std::numeric_limits<T>::max()) {
-      throw InputError(where + ": field '" + key + "' is out of range");
-    }
-  } else {
-    if (!v.is_number()) throw InputError(where + ": field '" + key + "' must be a number");
-  }
-  return v.get<T>();
-}
-
 // The genotype fields of a genome or committee member: nodes, output, threshold.
-Genome genome_body_from_json(const nlohmann::json& j, const std::string& origin) {
-  if (!j.contains("nodes") || !j["nodes"].is_array()) throw InputError(origin + ": 'nodes' must be an array");
+Genome genome_body_from_json(const JsonValue& j, const std::string& origin) {
   Genome genome;
-  int index = 0;
-  for (const auto& jn : j["nodes"]) {
-    const std::string where = origin + ": node " + std::to_string(index);
-    if (!jn.is_object()) throw InputError(where + ": must be an object");
+  const auto nodes = j["nodes"].elements(1, kMaxGenomeNodes);
+  for (const JsonValue& jn : nodes) {
+    // Node i reads the channels and the nodes before it.
+    const int last_address = kNumChannels + static_cast<int>(genome.nodes.size()) - 1;
     NodeGenes node;
-    const std::string name = field<std::string>(jn, "function", where);
+    const JsonValue function = jn["function"];
+    const std::string name = function.string();
     node.function = function_index(name);
-    if (node.function < 0) throw InputError(where + ": unknown function '" + name + "'");
-    if (!jn.contains("in") || !jn["in"].is_array() || jn["in"].size() != 2 ||
-        !jn["in"][0].is_number_integer() || !jn["in"][1].is_number_integer()) {
-      throw InputError(where + ": 'in' must be an array of two integers");
-    }
-    const auto in0 = jn["in"][0].get<std::int64_t>(), in1 = jn["in"][1].get<std::int64_t>();
-    if (in0 < 0 || in0 > 1'000'000 || in1 < 0 || in1 > 1'000'000)
-      throw InputError(where + ": connection out of range");
-    node.in0 = static_cast<int>(in0);
-    node.in1 = static_cast<int>(in1);
-    const double p0 = field<double>(jn, "p0", where);
-    if (!(p0 >= kP0Min && p0 <= kP0Max)) throw InputError(where + ": p0 out of range [-255, 255]");
-    node.params.p0 = static_cast<float>(p0);
-    node.params.p1 = field<int>(jn, "p1", where);
-    node.params.p2 = field<int>(jn, "p2", where);
-    node.params.gabor_freq = field<int>(jn, "gabor_frequency", where);
-    node.params.gabor_orient = field<int>(jn, "gabor_orientation", where);
+    if (node.function < 0) function.fail("unknown function '" + name + "'");
+    const JsonValue in = jn["in"];
+    in.size(2, 2);
+    node.in0 = in[0].as<int>(0, last_address);
+    node.in1 = in[1].as<int>(0, last_address);
+    node.params.p0 = jn.require<float>("p0", kP0Min, kP0Max);
+    node.params.p1 = jn.require<int>("p1", kP12Min, kP12Max);
+    node.params.p2 = jn.require<int>("p2", kP12Min, kP12Max);
+    node.params.gabor_freq = jn.require<int>("gabor_frequency", kGaborFreqMin, kGaborFreqMax);
+    node.params.gabor_orient = jn.require<int>("gabor_orientation", kGaborOrientMin, kGaborOrientMax);
     genome.nodes.push_back(node);
-    ++index;
   }
-  genome.output = field<int>(j, "output", origin);
-  const double threshold = field<double>(j, "threshold", origin);
-  if (!(threshold >= kThresholdMin && threshold <= kThresholdMax))
-    throw InputError(origin + ": threshold out of range [0, 255]");
-  genome.threshold = static_cast<float>(threshold);
+  genome.output = j.require<int>("output", 0, static_cast<int>(nodes.size()) - 1);
+  genome.threshold = j.require<float>("threshold", kThresholdMin, kThresholdMax);
   validate(genome, origin);
   return genome;
 }
 
 // A member's MCC, checked against its explicit 'inverted' flag.
-double member_mcc_from_json(const nlohmann::json& j, const std::string& origin) {
-  const double mcc = j.contains("mcc") ? field<double>(j, "mcc", origin) : 0.0;
-  if (j.contains("inverted") && j["inverted"].is_boolean() && j["inverted"].get<bool>() != (mcc < 0.0)) {
-    throw InputError(origin + ": 'inverted' contradicts the sign of 'mcc'");
-  }
+double member_mcc_from_json(const JsonValue& j) {
+  const double mcc = j.optional<double>("mcc", 0.0);
+  const auto inverted = j.find("inverted");
+  if (inverted && inverted->boolean() != (mcc < 0.0)) inverted->fail("contradicts the sign of 'mcc'");
   return mcc;
 }
 
-void committee_from_json(const nlohmann::json& j, const std::string& origin, LoadedGenome& out) {
-  const std::string where = origin + ": committee";
-  if (!j.is_object()) throw InputError(where + " must be an object");
-  if (!j.contains("members") || !j["members"].is_array() || j["members"].empty())
-    throw InputError(where + ": 'members' must be a non-empty array (the members after the first)");
-  if (j["members"].size() > 63) throw InputError(where + ": at most 64 members");
-  int index = 1;
-  for (const auto& jm : j["members"]) {
-    const std::string at = where + " member " + std::to_string(index++);
-    if (!jm.is_object()) throw InputError(at + ": must be an object");
-    out.committee.push_back({genome_body_from_json(jm, at), member_mcc_from_json(jm, at)});
+void committee_from_json(const JsonValue& j, LoadedGenome& out) {
+  const auto members = j["members"].elements(1, 63);
+  for (const JsonValue& jm : members) {
+    out.committee.push_back({genome_body_from_json(jm, jm.where()), member_mcc_from_json(jm)});
   }
-  out.votes = field<int>(j, "votes", where);
-  if (out.votes < 1 || out.votes > out.members())
-    throw InputError(where + ": 'votes' must be in [1, " + std::to_string(out.members()) + "]");
-  out.committee_mcc = j.contains("mcc") ? field<double>(j, "mcc", where) : 0.0;
+  out.votes = j.require<int>("votes", 1, out.members());
+  out.committee_mcc = j.optional<double>("mcc", 0.0);
 }
 
 }  // namespace
 
 LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin) {
-  if (!j.is_object()) throw InputError(origin + ": a genome must be a JSON object");
-  if (j.value("format", std::string()) != "cgpip-genome")
-    throw InputError(origin + ": 'format' must be \"cgpip-genome\"");
-  const int version = field<int>(j, "version", origin);
+  return genome_from_json(JsonValue(j, origin));
+}
+
+LoadedGenome genome_from_json(const JsonValue& j) {
+  if (j.require<std::string>("format") != "cgpip-genome") j["format"].fail("expected \"cgpip-genome\"");
+  const int version = j.require<int>("version");
   if (version != 1 && version != 2)
-    throw InputError(origin + ": unsupported genome 'version' (this tool reads versions 1 and 2)");
+    j["version"].fail("unsupported genome version (this tool reads versions 1 and 2)");
   LoadedGenome out;
-  out.genome = genome_body_from_json(j, origin);
-  out.max_side = j.contains("max_side") ? field<int>(j, "max_side", origin) : 0;
-  if (out.max_side < 0) throw InputError(origin + ": 'max_side' must not be negative");
-  out.fitness = j.contains("fitness") ? field<double>(j, "fitness", origin) : 1.0;
-  out.mcc = member_mcc_from_json(j, origin);
+  out.genome = genome_body_from_json(j, j.where());
+  out.max_side = j.optional<int>("max_side", 0, 0, std::numeric_limits<int>::max());
+  out.fitness = j.optional<double>("fitness", 1.0);
+  out.mcc = member_mcc_from_json(j);
+  const auto committee = j.find("committee");
   if (version == 2) {
-    if (!j.contains("committee")) throw InputError(origin + ": a version 2 genome needs a 'committee'");
-    committee_from_json(j["committee"], origin, out);
-  } else if (j.contains("committee")) {
-    throw InputError(origin + ": a 'committee' needs genome 'version' 2");
+    if (!committee) j.fail("a version 2 genome needs a 'committee'");
+    committee_from_json(*committee, out);
+  } else if (committee) {
+    committee->fail("a committee needs genome version 2");
   }
   return out;
 }

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cgpip/dataset.hpp>
+#include <cgpip/json_reader.hpp>
 #include <cgpip/version.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include <sstream>
 
 #include "icv/filters.hpp"
+#include "icv/plugin_toolchain.hpp"
 
 extern char** environ;
 
@@ -94,11 +96,7 @@ std::string filter_class(const fs::path& cpp, const std::vector<std::string>& te
   return *names.begin();
 }
 
-struct Toolchain {
-  std::string cxx;
-  std::vector<std::string> flags, include_dirs, link;
-  std::string text;  // the file's content, part of the cache key
-};
+using Toolchain = PluginToolchain;
 
 // share/icvision/plugin-toolchain.json beside the running program's bin/ folder: the build tree's
 // or the installation's own compiler, flags, headers and libraries.
@@ -111,17 +109,7 @@ Toolchain find_toolchain() {
                             " is missing (a broken installation?); pass a .so or a genome instead");
   }
   const nlohmann::json j = cgpip::read_json_file(file, "plugin toolchain");
-  Toolchain t;
-  try {
-    t.cxx = j.at("cxx").get<std::string>();
-    t.flags = j.at("flags").get<std::vector<std::string>>();
-    t.include_dirs = j.at("include_dirs").get<std::vector<std::string>>();
-    t.link = j.at("link").get<std::vector<std::string>>();
-  } catch (const nlohmann::json::exception& e) {
-    throw cgpip::InputError(file.string() + ": malformed plugin toolchain (" + e.what() + ")");
-  }
-  t.text = j.dump();
-  return t;
+  return plugin_toolchain_from_json(cgpip::JsonValue(j, "plugin toolchain '" + file.string() + "'"));
 }
 
 // Runs argv with stdout and stderr into `log`; returns the exit status (or -1 when it did not run).

@@ -278,7 +278,9 @@ TEST(Committee, JsonRoundTripAndErrors) {
     cgpip::genome_from_json(bad, "doc");
     FAIL();
   } catch (const cgpip::InputError& err) {
-    EXPECT_NE(std::string(err.what()).find("committee member 1"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("doc: committee.members[0].nodes[0].function: unknown function"),
+              std::string::npos)
+        << err.what();
   }
   EXPECT_THROW(cgpip::validate(cgpip::CommitteeConfig{.members = 0}), cgpip::InputError);
   EXPECT_THROW(cgpip::validate(cgpip::CommitteeConfig{.members = 3, .votes = 4}), cgpip::InputError);

@@ -117,31 +117,31 @@ TEST(GenomeErrors, BadGenesAreRejectedWithTheNodeNamed) {
   };
   auto bad = j;
   bad["nodes"][1]["function"] = "NO_SUCH_FUNCTION";
-  expect_error(bad, "node 1: unknown function 'NO_SUCH_FUNCTION'");
+  expect_error(bad, "g.json: nodes[1].function: unknown function 'NO_SUCH_FUNCTION'");
   bad = j;
   bad["nodes"][2]["in"] = {3, 9};  // node 2 may read addresses < 9
-  expect_error(bad, "node 2: connection 1 out of range");
+  expect_error(bad, "g.json: nodes[2].in[1]: expected an integer in [0, 8], got 9");
   bad = j;
   bad["nodes"][0]["p1"] = 17;
-  expect_error(bad, "node 0: p1 out of range");
+  expect_error(bad, "g.json: nodes[0].p1: expected an integer in [-16, 16], got 17");
   bad = j;
   bad["nodes"][0]["p0"] = 1000.0;
-  expect_error(bad, "node 0: p0 out of range");
+  expect_error(bad, "g.json: nodes[0].p0: expected a number in [-255, 255], got 1000");
   bad = j;
   bad["output"] = 4;
-  expect_error(bad, "output gene out of range");
+  expect_error(bad, "g.json: output: expected an integer in [0, 3], got 4");
   bad = j;
   bad["threshold"] = "high";
-  expect_error(bad, "'threshold' must be a number");
+  expect_error(bad, "g.json: threshold: expected a number, got a string");
   bad = j;
   bad["format"] = "something";
-  expect_error(bad, "'format' must be");
+  expect_error(bad, "g.json: format: expected \"cgpip-genome\"");
   bad = j;
   bad.erase("nodes");
-  expect_error(bad, "'nodes' must be an array");
+  expect_error(bad, "g.json: missing field 'nodes'");
   bad = j;
   bad["inverted"] = true;  // mcc is 0
-  expect_error(bad, "'inverted' contradicts");
+  expect_error(bad, "g.json: inverted: contradicts the sign of 'mcc'");
 }
 
 }  // namespace

@@ -194,8 +194,8 @@ TEST_F(EvolveTool, BadInputGetsOneLineAndStatusTwo) {
   std::ofstream(dir / "empty.json") << R"({"format":"cgpip-dataset","version":1,"train":[]})";
   expect_usage_error("cgpip-evolve", "--dataset " + dir / "empty.json" + o, "no training pair", out);
   std::ofstream(dir / "wrong.json") << R"({"format":"cgpip-dataset","version":1,"train":[{"image":3}]})";
-  expect_usage_error("cgpip-evolve", "--dataset " + dir / "wrong.json" + o, "train[0] must be an object",
-                     out);
+  expect_usage_error("cgpip-evolve", "--dataset " + dir / "wrong.json" + o,
+                     "wrong.json': train[0].image: expected a string, got a number", out);
   expect_usage_error("cgpip-evolve", train + " --nodes 0" + o, "--nodes", out);
   expect_usage_error("cgpip-evolve", train + " --mutation-rate 2" + o, "--mutation-rate", out);
   expect_usage_error("cgpip-evolve", train + " --threads -1" + o, "--threads", out);
@@ -223,7 +223,7 @@ TEST_F(EvolveTool, BadGenomesAndImagesForApply) {
   bad["nodes"][3]["gabor_orientation"] = 9;
   std::ofstream(dir / "range.json") << bad.dump();
   expect_usage_error("cgpip-apply", dir / "range.json" + " " + dir / "a.png --out " + masks,
-                     "gabor_orientation out of range", masks);
+                     "range.json': nodes[3].gabor_orientation: expected an integer in [-8, 8], got 9", masks);
   // A missing image among good ones: nothing is written.
   expect_usage_error("cgpip-apply", dir / "g.json" + " " + dir / "a.png " + dir / "nope.png --out " + masks,
                      "nope.png': no such file", masks);

@@ -61,6 +61,8 @@ struct Suite {
 // manifest ("dataset") or list "train" and "test" pairs; paths are relative to the suite file.
 // Throws cgpip::InputError naming the file and the problem.
 Suite load_suite(const std::filesystem::path& file);
+// The same from a parsed suite; `file` is where it was read (paths resolve against its folder).
+Suite suite_from_json(const cgpip::JsonValue& document, const std::filesystem::path& file);
 
 struct SuiteOptions {
   std::vector<std::string> only;  // task keys to run (empty: all); an unknown key is an InputError

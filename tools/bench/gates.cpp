@@ -1,4 +1,5 @@
 // Gates: minimum MCC, maximum ms a frame, and no regression against an earlier report.
+#include <cgpip/json_reader.hpp>
 #include <map>
 
 #include "bench/bench.hpp"
@@ -26,6 +27,19 @@ std::string key_of(const nlohmann::json& item) {
   return item.contains("key") ? item["key"].get<std::string>() : item["name"].get<std::string>();
 }
 
+// The same from an earlier report (--against): a user's file, so read with checked access.
+Figures earlier_figures(const cgpip::JsonValue& item, bool score) {
+  if (score) return {true, item["pooled"].require<double>("mcc"), item.require<double>("ms_per_frame")};
+  if (item.optional<std::string>("status", "") != "ok" || item["runs"].size() == 0) return {};
+  const cgpip::JsonValue summary = item["summary"];
+  return {true, summary["test_mcc"].require<double>("median"),
+          summary["ms_per_frame"].require<double>("median")};
+}
+
+std::string earlier_key(const cgpip::JsonValue& item) {
+  return item.has("key") ? item.require<std::string>("key") : item.require<std::string>("name");
+}
+
 }  // namespace
 
 bool apply_gates(nlohmann::json& report, const Gates& gates) {
@@ -33,11 +47,11 @@ bool apply_gates(nlohmann::json& report, const Gates& gates) {
   nlohmann::json& items = score ? report["filters"] : report["tasks"];
   std::map<std::string, Figures> old;
   if (gates.against) {
-    const auto& doc = *gates.against;
-    const bool old_score = doc.value("kind", "") == "score";
-    const char* list = old_score ? "filters" : "tasks";
-    if (doc.contains(list)) {
-      for (const auto& item : doc[list]) old[key_of(item)] = figures(item, old_score);
+    const cgpip::JsonValue doc(*gates.against, "--against '" + gates.against_file + "'");
+    const bool old_score = doc.optional<std::string>("kind", "") == "score";
+    if (const auto list = doc.find(old_score ? "filters" : "tasks")) {
+      for (const cgpip::JsonValue& item : list->elements())
+        old[earlier_key(item)] = earlier_figures(item, old_score);
     }
   }
   nlohmann::json failures = nlohmann::json::array();

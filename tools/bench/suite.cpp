@@ -6,6 +6,7 @@
 #include <cgpip/committee.hpp>
 #include <cgpip/evaluate.hpp>
 #include <cgpip/genome.hpp>
+#include <cgpip/json_reader.hpp>
 #include <chrono>
 #include <icv/prune.hpp>
 #include <set>
@@ -20,17 +21,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-std::vector<cgpip::PairPath> pairs_of(const nlohmann::json& list, const fs::path& base,
-                                      const std::string& where) {
-  if (!list.is_array() || list.empty())
-    throw cgpip::InputError(where + ": expected a non-empty list of pairs");
+std::vector<cgpip::PairPath> pairs_of(const cgpip::JsonValue& list, const fs::path& base) {
   std::vector<cgpip::PairPath> out;
-  for (const auto& p : list) {
-    if (!p.is_object() || !p.contains("image") || !p.contains("mask") || !p["image"].is_string() ||
-        !p["mask"].is_string()) {
-      throw cgpip::InputError(where + ": each pair needs \"image\" and \"mask\" paths");
-    }
-    out.push_back({base / p["image"].get<std::string>(), base / p["mask"].get<std::string>()});
+  for (const cgpip::JsonValue& p : list.elements(1)) {
+    out.push_back({base / p.require<std::string>("image"), base / p.require<std::string>("mask")});
   }
   return out;
 }
@@ -173,83 +167,70 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
 
 Suite load_suite(const fs::path& file) {
   const nlohmann::json j = cgpip::read_json_file(file, "suite");
-  const std::string where = file.string();
-  if (!j.is_object() || j.value("format", "") != "cgpip-bench-suite") {
-    throw cgpip::InputError(where + ": not a cgpip-bench suite (\"format\": \"cgpip-bench-suite\" missing)");
-  }
-  if (j.value("version", 0) != 1) throw cgpip::InputError(where + ": unsupported suite version (expected 1)");
+  return suite_from_json(cgpip::JsonValue(j, file.string()), file);
+}
+
+Suite suite_from_json(const cgpip::JsonValue& j, const fs::path& file) {
+  if (j.optional<std::string>("format", "") != "cgpip-bench-suite")
+    j.fail("not a cgpip-bench suite (\"format\": \"cgpip-bench-suite\" missing)");
+  if (j.optional<int>("version", 0) != 1) j["version"].fail("unsupported suite version (expected 1)");
   Suite suite;
   suite.file = file;
-  suite.name = j.value("name", file.stem().string());
+  suite.name = j.optional<std::string>("name", file.stem().string());
   const fs::path base = file.parent_path();
-  try {
-    if (j.contains("protocol")) {
-      const auto& p = j.at("protocol");
-      Protocol& pr = suite.protocol;
-      pr.time_budget = p.value("time_budget", pr.time_budget);
-      pr.max_evals = p.value("max_evals", pr.max_evals);
-      pr.seeds = p.value("seeds", pr.seeds);
-      pr.threads = p.value("threads", pr.threads);
-      pr.max_side = p.value("max_side", pr.max_side);
-      pr.baselines = p.value("baselines", pr.baselines);
-      pr.committee.members = p.value("committee", pr.committee.members);
-      pr.committee.votes = p.value("votes", pr.committee.votes);
-      pr.holdout.share = p.value("holdout", pr.holdout.share);
-      pr.holdout.tile = p.value("holdout_tile", pr.holdout.tile);
-      pr.augment.copies = p.value("augment", pr.augment.copies);
-      pr.augment.scale_jitter = p.value("scale_jitter", pr.augment.scale_jitter);
-      if (p.contains("pooling"))
-        pr.pooling =
-            cgpip::pooling_from_string(p.at("pooling").get<std::string>(), where + ": protocol.pooling");
+  Protocol& pr = suite.protocol;
+  if (const auto p = j.find("protocol")) {
+    // Bounds that keep a run finite: a suite of 1e9 seeds or threads is a typo, not a plan.
+    pr.time_budget = p->optional<double>("time_budget", pr.time_budget, 0.0, 1e7);
+    pr.max_evals = p->optional<std::int64_t>("max_evals", pr.max_evals, -1, std::int64_t{1} << 50);
+    if (const auto seeds = p->find("seeds")) {
+      pr.seeds.clear();
+      for (const cgpip::JsonValue& seed : seeds->elements(1, 1000))
+        pr.seeds.push_back(seed.as<std::uint64_t>());
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw cgpip::InputError(where + ": malformed protocol (" + e.what() + ")");
+    pr.threads = p->optional<int>("threads", pr.threads, 0, 1024);
+    pr.max_side = p->optional<int>("max_side", pr.max_side, 0, 1 << 16);
+    pr.baselines = p->optional<bool>("baselines", pr.baselines);
+    pr.committee.members = p->optional<int>("committee", pr.committee.members, 1, 64);
+    pr.committee.votes = p->optional<int>("votes", pr.committee.votes, 0, 64);
+    pr.holdout.share = p->optional<double>("holdout", pr.holdout.share, 0.0, 0.5);
+    pr.holdout.tile = p->optional<int>("holdout_tile", pr.holdout.tile, 1, 1 << 16);
+    pr.augment.copies = p->optional<int>("augment", pr.augment.copies, 0, 64);
+    pr.augment.scale_jitter = p->optional<double>("scale_jitter", pr.augment.scale_jitter, 0.0, 0.9);
+    if (const auto pooling = p->find("pooling"))
+      pr.pooling = cgpip::pooling_from_string(pooling->string(), pooling->where());
   }
-  const Protocol& pr = suite.protocol;
-  if (pr.seeds.empty()) throw cgpip::InputError(where + ": protocol.seeds is empty");
-  if (pr.time_budget < 0 || (pr.time_budget == 0 && pr.max_evals < 0)) {
-    throw cgpip::InputError(where + ": protocol needs a time_budget > 0 or max_evals >= 0");
-  }
-  if (pr.threads < 0 || pr.max_side < 0)
-    throw cgpip::InputError(where + ": protocol threads and max_side must be >= 0");
-  if (pr.augment.copies < 0 || pr.augment.copies > 64 || pr.augment.scale_jitter < 0 ||
-      pr.augment.scale_jitter > 0.9)
-    throw cgpip::InputError(where + ": protocol augment must be in [0, 64] and scale_jitter in [0, 0.9]");
+  if (pr.time_budget == 0 && pr.max_evals < 0) j.fail("protocol needs a time_budget > 0 or max_evals >= 0");
   try {
     cgpip::validate(pr.committee);
     cgpip::validate(pr.holdout);
   } catch (const cgpip::InputError& e) {
-    throw cgpip::InputError(where + ": protocol: " + e.what());
-  }
-  if (!j.contains("tasks") || !j["tasks"].is_array() || j["tasks"].empty()) {
-    throw cgpip::InputError(where + ": \"tasks\" must be a non-empty list");
+    j.fail(std::string("protocol: ") + e.what());
   }
   std::set<std::string> keys;
-  for (const auto& t : j["tasks"]) {
-    if (!t.is_object() || !t.contains("key") || !t["key"].is_string() ||
-        t["key"].get<std::string>().empty()) {
-      throw cgpip::InputError(where + ": every task needs a \"key\"");
-    }
+  for (const cgpip::JsonValue& t : j["tasks"].elements(1)) {
     Task task;
-    task.key = t["key"].get<std::string>();
-    if (!keys.insert(task.key).second)
-      throw cgpip::InputError(where + ": task key " + task.key + " is given twice");
-    const std::string at = where + ": task " + task.key;
-    task.max_side = t.value("max_side", pr.max_side);
-    if (t.contains("dataset")) {
-      if (!t["dataset"].is_string()) throw cgpip::InputError(at + ": \"dataset\" must be a path");
-      const cgpip::Manifest m = cgpip::load_manifest(base / t["dataset"].get<std::string>());
+    const cgpip::JsonValue key = t["key"];
+    task.key = key.string();
+    if (task.key.empty()) key.fail("a task key must not be empty");
+    if (!keys.insert(task.key).second) key.fail("task key " + task.key + " is given twice");
+    task.max_side = t.optional<int>("max_side", pr.max_side, 0, 1 << 16);
+    if (const auto dataset = t.find("dataset")) {
+      const cgpip::Manifest m = [&] {
+        try {
+          return cgpip::load_manifest(base / dataset->string());
+        } catch (const cgpip::InputError& e) {
+          dataset->fail(e.what());  // the suite's field that named the manifest, then the manifest's problem
+        }
+      }();
       task.train = m.train;
       task.test = m.test;
     } else {
-      if (!t.contains("train") || !t.contains("test")) {
-        throw cgpip::InputError(at + ": give \"dataset\" or both \"train\" and \"test\"");
-      }
-      task.train = pairs_of(t["train"], base, at + " train");
-      task.test = pairs_of(t["test"], base, at + " test");
+      if (!t.has("train") || !t.has("test")) t.fail("give \"dataset\" or both \"train\" and \"test\"");
+      task.train = pairs_of(t["train"], base);
+      task.test = pairs_of(t["test"], base);
     }
-    if (task.train.empty() || task.test.empty())
-      throw cgpip::InputError(at + ": needs training and test pairs");
+    if (task.train.empty() || task.test.empty()) t.fail("needs training and test pairs");
     suite.tasks.push_back(std::move(task));
   }
   return suite;

@@ -8,10 +8,12 @@
 #include <exception>
 #include <functional>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/json_reader.hpp"
 #include "cgpip/version.hpp"
 
 namespace icv_tools {
@@ -42,6 +44,13 @@ inline int run_tool(const std::string& tool, CLI::App& app, int argc, char** arg
     return body();
   } catch (const cgpip::InputError& e) {
     std::cerr << tool << ": " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const nlohmann::json::exception& e) {
+    // A last resort: every reader checks through cgpip::JsonValue, so this is a check missed; the
+    // input is still at fault, and the file is the JSON file read last.
+    const std::string& file = cgpip::last_json_file_read();
+    std::cerr << tool << ": " << (file.empty() ? std::string("a JSON input") : file)
+              << ": unexpected JSON content (" << e.what() << ")\n";
     return kExitUsage;
   } catch (const cv::Exception& e) {
     std::cerr << tool << ": OpenCV error: " << e.err << "\n";

@@ -63,6 +63,7 @@ class CommitteeEvolution {
   // and the current member's state. restore() takes what checkpoint() gave for the same settings.
   nlohmann::json checkpoint() const;
   void restore(const nlohmann::json& j, const std::string& origin);
+  void restore(const JsonValue& j);
 
  private:
   EvolveConfig member_config(int member) const;

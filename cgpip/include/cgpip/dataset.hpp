@@ -31,6 +31,10 @@ struct Manifest {
 // Reads a manifest (format "cgpip-dataset", version 1; see docs/dataset-manifest.md).
 // Throws InputError naming the file and the problem.
 Manifest load_manifest(const std::filesystem::path& file);
+class JsonValue;
+// The same from a parsed manifest; pairs resolve against `base`, the name defaults to `default_name`.
+Manifest manifest_from_json(const JsonValue& document, const std::filesystem::path& base,
+                            const std::string& default_name);
 
 // Parses "IMG:MASK" (the last ':' separates them). Throws InputError.
 PairPath parse_pair_argument(const std::string& argument);

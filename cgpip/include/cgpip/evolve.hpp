@@ -95,6 +95,7 @@ class Evolution {
   // Restores a checkpoint taken with the same training set and configuration (max_evals,
   // time_budget and threads may differ). Throws InputError when it does not fit.
   void restore(const nlohmann::json& j, const std::string& origin);
+  void restore(const JsonValue& j);
 
  private:
   struct Individual {

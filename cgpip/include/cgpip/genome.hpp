@@ -118,6 +118,10 @@ inline int majority(int members) { return members / 2 + 1; }
 // Reads a genome JSON document (version 1: one genome; version 2: a committee); throws
 // InputError naming `origin` and the problem.
 LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin);
+class JsonValue;
+LoadedGenome genome_from_json(const JsonValue& j);
+// The most nodes a genome file may have (a run's --nodes is far below).
+inline constexpr int kMaxGenomeNodes = 100'000;
 LoadedGenome load_genome(const std::string& file);
 
 // Adds the committee of `filter` to a genome document written by genome_to_json for its first

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/json_reader.hpp"
 #include "icv/sim/scene.hpp"
 
 namespace icv::sim {
@@ -18,6 +19,8 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kFormat = "icv-sim scene";
+// A camera's image side; the renderer allocates width x height per frame.
+constexpr int kMaxImageSide = 8192;
 
 class Reader {
  public:
@@ -27,38 +30,24 @@ class Reader {
     throw cgpip::InputError(name_ + ": " + (where.empty() ? "" : where + ": ") + message);
   }
 
-  void only(const json& j, const std::string& where, std::initializer_list<const char*> keys) const {
-    if (!j.is_object()) fail(where, "expected an object");
-    const std::set<std::string> known(keys.begin(), keys.end());
-    for (const auto& [key, value] : j.items()) {
-      if (!known.count(key)) fail(where, "unknown field '" + key + "'");
-    }
+  // The checked accessor at `where` (a JSON path) in this scene.
+  cgpip::JsonValue at(const json& j, const std::string& where) const { return {j, name_, where}; }
+
+  void only(const json& j, const std::string& where, std::initializer_list<std::string_view> keys) const {
+    at(j, where).only(keys);
   }
 
-  double number(const json& j, const std::string& where) const {
-    if (!j.is_number()) fail(where, "expected a number, got " + j.dump());
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(where, "not a finite number");
-    return v;
-  }
+  double number(const json& j, const std::string& where) const { return at(j, where).number(); }
 
-  int integer(const json& j, const std::string& where) const {
-    if (!j.is_number_integer()) fail(where, "expected an integer, got " + j.dump());
-    return j.get<int>();
-  }
+  int integer(const json& j, const std::string& where) const { return at(j, where).as<int>(); }
 
   std::vector<double> numbers(const json& j, const std::string& where, std::size_t n) const {
-    if (!j.is_array() || j.size() != n)
-      fail(where, "expected " + std::to_string(n) + " numbers, got " + j.dump());
     std::vector<double> v;
-    for (std::size_t k = 0; k < n; ++k) v.push_back(number(j[k], where + "[" + std::to_string(k) + "]"));
+    for (const cgpip::JsonValue& e : at(j, where).elements(n, n)) v.push_back(e.number());
     return v;
   }
 
-  std::string text(const json& j, const std::string& where) const {
-    if (!j.is_string()) fail(where, "expected a string, got " + j.dump());
-    return j.get<std::string>();
-  }
+  std::string text(const json& j, const std::string& where) const { return at(j, where).string(); }
 
   Rgb colour(const json& j, const std::string& where) const {
     if (j.is_string()) {
@@ -102,8 +91,9 @@ geo::PinholeCamera camera_from(const Reader& r, const json& j, const std::string
     return j.contains(key) ? r.number(j[key], where + "." + key) : 0.0;
   };
   try {
-    return geo::PinholeCamera(r.integer(j.value("w", json()), where + ".w"),
-                              r.integer(j.value("h", json()), where + ".h"), get("fx"), get("fy"), get("cx"),
+    const cgpip::JsonValue camera = r.at(j, where);
+    return geo::PinholeCamera(camera.require<int>("w", 1, kMaxImageSide),
+                              camera.require<int>("h", 1, kMaxImageSide), get("fx"), get("fy"), get("cx"),
                               get("cy"), geo::Distortion{opt("k1"), opt("k2"), opt("p1"), opt("p2")});
   } catch (const std::invalid_argument& e) {
     r.fail(where, e.what());
@@ -151,7 +141,8 @@ geo::StereoCalibration cameras_from(const Reader& r, const json& j, const std::f
 
 Vec3 position(const Reader& r, const json& j, const std::string& where, double on_table_z) {
   if (!j.is_array() || (j.size() != 2 && j.size() != 3)) {
-    r.fail(where, "expected [x, y] (standing on the table) or [x, y, z] (its centre), got " + j.dump());
+    r.fail(where,
+           "expected [x, y] (standing on the table) or [x, y, z] (its centre), got " + cgpip::json_kind(j));
   }
   const auto v = r.numbers(j, where, j.size());
   return Vec3(v[0], v[1], v.size() == 3 ? v[2] : on_table_z);
@@ -217,7 +208,7 @@ Object object_from(const Reader& r, const json& j, const std::string& where, con
 Joints joints_from(const Reader& r, const json& j, const std::string& where) {
   r.only(j, where, {"frame", "head", "torso"});
   Joints joints;
-  const auto head = r.numbers(j.value("head", json()), where + ".head", 6);
+  const auto head = r.numbers(r.at(j, where)["head"].raw(), where + ".head", 6);
   for (int k = 0; k < 6; ++k) joints.head[k] = head[static_cast<std::size_t>(k)];
   if (j.contains("torso")) {
     const auto torso = r.numbers(j["torso"], where + ".torso", 3);

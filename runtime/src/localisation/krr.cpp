@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/json_reader.hpp"
 #include "icv/localisation/folds.hpp"
 
 namespace icv::localisation {
@@ -170,15 +171,11 @@ Json numbers(const Eigen::MatrixXd& m) {
   return Json(std::vector<double>(m.data(), m.data() + m.size()));  // column-major
 }
 
-Eigen::MatrixXd numbers_from(const Json& j, Eigen::Index rows, Eigen::Index cols, const std::string& what) {
-  if (!j.is_array() || static_cast<Eigen::Index>(j.size()) != rows * cols)
-    throw cgpip::InputError(what + ": expected " + std::to_string(rows * cols) + " numbers");
+Eigen::MatrixXd numbers_from(const cgpip::JsonValue& j, Eigen::Index rows, Eigen::Index cols) {
+  const auto n = static_cast<std::size_t>(rows * cols);
+  const auto values = j.elements(n, n);
   Eigen::MatrixXd m(rows, cols);
-  for (Eigen::Index i = 0; i < rows * cols; ++i) {
-    const Json& v = j[static_cast<std::size_t>(i)];
-    if (!v.is_number()) throw cgpip::InputError(what + ": not a number");
-    m.data()[i] = v.get<double>();
-  }
+  for (std::size_t i = 0; i < n; ++i) m.data()[i] = values[i].number();
   return m;
 }
 
@@ -331,44 +328,44 @@ Json KernelRidge::to_json() const {
 }
 
 KernelRidge KernelRidge::from_json(const Json& j, const std::string& what) {
-  const std::string w = what + ": kernel ridge";
-  try {
-    const std::string kind = j.is_object() ? j.value("kernel", std::string()) : std::string();
-    if (kind != "rbf" && kind != "rbf-ard") throw cgpip::InputError(w + ": no rbf kernel");
-    KernelRidge k;
-    k.huber_ = j.value("loss", std::string("squared")) == "huber";
-    const auto rows = j.at("rows").get<Eigen::Index>(), in = j.at("inputs").get<Eigen::Index>(),
-               out = j.at("outputs").get<Eigen::Index>();
-    if (rows < 1 || in < 1 || out < 1) throw cgpip::InputError(w + ": empty");
-    k.in_norm_ = Normaliser::from_json(j.at("input_normaliser"));
-    if (k.in_norm_.mean.size() != in || k.in_norm_.scale.size() != in)
-      throw cgpip::InputError(w + ": the normaliser does not match the inputs");
-    k.y_mean_ = numbers_from(j.at("target_mean"), 1, out, w);
-    k.centres_ = numbers_from(j.at("centres"), rows, in, w);
-    k.alpha_ = numbers_from(j.at("alpha"), rows, out, w);
-    const Json& ch = j.at("choices");
-    if (!ch.is_array() || static_cast<Eigen::Index>(ch.size()) != out)
-      throw cgpip::InputError(w + ": one choice a target expected");
-    for (const auto& c : ch) {
-      KrrChoice kc;
-      kc.length_scale = c.at("length_scale").get<double>();
-      kc.ridge = c.at("ridge").get<double>();
-      kc.inner_mae = c.value("inner_mae", 0.0);
-      if (!(kc.length_scale > 0.0)) throw cgpip::InputError(w + ": length scale must be > 0");
-      if (kind == "rbf-ard") {
-        kc.length_scales = c.at("length_scales").get<std::vector<double>>();
-        if (static_cast<Eigen::Index>(kc.length_scales.size()) != in)
-          throw cgpip::InputError(w + ": one length scale an input expected");
-        for (double l : kc.length_scales) {
-          if (!(l > 0.0) || !std::isfinite(l)) throw cgpip::InputError(w + ": length scale must be > 0");
-        }
+  return from_json(cgpip::JsonValue(j, what + ": kernel ridge"));
+}
+
+KernelRidge KernelRidge::from_json(const cgpip::JsonValue& j) {
+  const std::string kind = j.raw().is_object() ? j.optional<std::string>("kernel", "") : std::string();
+  if (kind != "rbf" && kind != "rbf-ard") j.fail("no rbf kernel");
+  KernelRidge k;
+  k.huber_ = j.optional<std::string>("loss", "squared") == "huber";
+  // Each count is the length of an array below, so the arrays bound them; the limit keeps the
+  // products rows * inputs from overflowing before that check.
+  constexpr Eigen::Index kMax = Eigen::Index{1} << 24;
+  const auto rows = j.require<Eigen::Index>("rows", 1, kMax), in = j.require<Eigen::Index>("inputs", 1, 4096),
+             out = j.require<Eigen::Index>("outputs", 1, 4096);
+  const cgpip::JsonValue norm = j["input_normaliser"];
+  k.in_norm_ = Normaliser::from_json(norm);
+  if (k.in_norm_.mean.size() != in || k.in_norm_.scale.size() != in)
+    norm.fail("the normaliser does not match the inputs");
+  k.y_mean_ = numbers_from(j["target_mean"], 1, out);
+  k.centres_ = numbers_from(j["centres"], rows, in);
+  k.alpha_ = numbers_from(j["alpha"], rows, out);
+  const auto choices = j["choices"].elements(static_cast<std::size_t>(out), static_cast<std::size_t>(out));
+  for (const cgpip::JsonValue& c : choices) {
+    KrrChoice kc;
+    kc.length_scale = c.require<double>("length_scale");
+    kc.ridge = c.require<double>("ridge");
+    kc.inner_mae = c.optional<double>("inner_mae", 0.0);
+    if (!(kc.length_scale > 0.0)) c["length_scale"].fail("length scale must be > 0");
+    if (kind == "rbf-ard") {
+      const cgpip::JsonValue scales = c["length_scales"];
+      for (const cgpip::JsonValue& l :
+           scales.elements(static_cast<std::size_t>(in), static_cast<std::size_t>(in))) {
+        kc.length_scales.push_back(l.number());
+        if (!(kc.length_scales.back() > 0.0)) l.fail("length scale must be > 0");
       }
-      k.choices_.push_back(kc);
     }
-    return k;
-  } catch (const Json::exception& e) {
-    throw cgpip::InputError(w + ": " + e.what());
+    k.choices_.push_back(kc);
   }
+  return k;
 }
 
 }  // namespace icv::localisation

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/json_reader.hpp"
 
 namespace icv::localisation {
 namespace {
@@ -22,15 +23,19 @@ Json camera_to_json(const geo::PinholeCamera& c) {
           {"cy", c.cy()},   {"k1", d.k1},      {"k2", d.k2},   {"p1", d.p1},   {"p2", d.p2}};
 }
 
-geo::PinholeCamera camera_from_json(const Json& j) {
-  return {j.at("w").get<int>(),
-          j.at("h").get<int>(),
-          j.at("fx").get<double>(),
-          j.at("fy").get<double>(),
-          j.at("cx").get<double>(),
-          j.at("cy").get<double>(),
-          geo::Distortion{j.at("k1").get<double>(), j.at("k2").get<double>(), j.at("p1").get<double>(),
-                          j.at("p2").get<double>()}};
+geo::PinholeCamera camera_from_json(const cgpip::JsonValue& j) {
+  try {
+    return {j.require<int>("w", 1, 1 << 16),
+            j.require<int>("h", 1, 1 << 16),
+            j.require<double>("fx"),
+            j.require<double>("fy"),
+            j.require<double>("cx"),
+            j.require<double>("cy"),
+            geo::Distortion{j.require<double>("k1"), j.require<double>("k2"), j.require<double>("p1"),
+                            j.require<double>("p2")}};
+  } catch (const std::invalid_argument& e) {
+    j.fail(e.what());
+  }
 }
 
 void require_columns(const std::vector<std::string>& cols, std::size_t n, const std::string& what) {
@@ -150,30 +155,26 @@ Json GeometrySpec::to_json() const {
 }
 
 GeometrySpec GeometrySpec::from_json(const Json& j, const std::string& what) {
-  try {
-    GeometrySpec g;
-    const int v = j.at("head_version").get<int>();
-    if (v != 1 && v != 2) throw cgpip::InputError("head_version must be 1 or 2");
-    g.head_version = v == 1 ? geo::HeadVersion::v1 : geo::HeadVersion::v2;
-    g.left_px = j.at("left_px").get<std::vector<std::string>>();
-    g.right_px = j.at("right_px").get<std::vector<std::string>>();
-    g.head = j.at("head").get<std::vector<std::string>>();
-    g.torso = j.at("torso").get<std::vector<std::string>>();
-    g.target_units_per_metre = j.at("target_units_per_metre").get<double>();
-    g.fit_scale = j.at("fit_scale").get<bool>();
-    g.refine = j.value("refine", false);
-    if (j.contains("correction")) g.correction = GeometryCorrection::from_json(j["correction"], what);
-    if (j.contains("cameras")) {
-      const Json& c = j["cameras"];
-      g.cameras = geo::StereoCalibration{camera_from_json(c.at("left")), camera_from_json(c.at("right")),
-                                         std::nullopt, c.value("source", std::string())};
-    }
-    return g;
-  } catch (const Json::exception& e) {
-    throw cgpip::InputError(what + ": geometry: " + e.what());
-  } catch (const std::invalid_argument& e) {
-    throw cgpip::InputError(what + ": geometry: " + e.what());
+  return from_json(cgpip::JsonValue(j, what + ": geometry"));
+}
+
+GeometrySpec GeometrySpec::from_json(const cgpip::JsonValue& j) {
+  GeometrySpec g;
+  const int v = j.require<int>("head_version", 1, 2);
+  g.head_version = v == 1 ? geo::HeadVersion::v1 : geo::HeadVersion::v2;
+  g.left_px = j.require<std::vector<std::string>>("left_px");
+  g.right_px = j.require<std::vector<std::string>>("right_px");
+  g.head = j.require<std::vector<std::string>>("head");
+  g.torso = j.require<std::vector<std::string>>("torso");
+  g.target_units_per_metre = j.require<double>("target_units_per_metre");
+  g.fit_scale = j.require<bool>("fit_scale");
+  g.refine = j.optional<bool>("refine", false);
+  if (const auto correction = j.find("correction")) g.correction = GeometryCorrection::from_json(*correction);
+  if (const auto c = j.find("cameras")) {
+    g.cameras = geo::StereoCalibration{camera_from_json((*c)["left"]), camera_from_json((*c)["right"]),
+                                       std::nullopt, c->optional<std::string>("source", "")};
   }
+  return g;
 }
 
 Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const std::vector<long>& groups) {
@@ -273,61 +274,65 @@ Json Localiser::to_json() const {
 }
 
 Localiser Localiser::from_json(const Json& j, const std::string& what) {
+  return from_json(cgpip::JsonValue(j, what));
+}
+
+Localiser Localiser::from_json(const cgpip::JsonValue& j) {
+  if (j.optional<std::string>("format", "") != kFormat)
+    j.fail(std::string("not an icv-learn-loc model (no \"format\": \"") + kFormat + "\")");
+  if (j.require<int>("version") != kFormatVersion)
+    j["version"].fail("unsupported model version (this tool reads 1)");
+  Localiser loc;
+  const cgpip::JsonValue method = j["method"];
   try {
-    if (!j.is_object() || j.value("format", std::string()) != kFormat) {
-      throw cgpip::InputError(what + ": not an icv-learn-loc model (no \"format\": \"" + kFormat + "\")");
-    }
-    if (j.at("version").get<int>() != kFormatVersion) {
-      throw cgpip::InputError(what + ": model format version " + j["version"].dump() +
-                              " (this tool reads 1)");
-    }
-    Localiser loc;
-    loc.spec_.method = method_from_string(j.at("method").get<std::string>());
-    loc.spec_.inputs = j.at("inputs").get<std::vector<std::string>>();
-    loc.spec_.targets = j.at("targets").get<std::vector<std::string>>();
-    if (j.contains("geometry")) loc.spec_.geometry = GeometrySpec::from_json(j["geometry"], what);
-    if (uses_geometry(loc.spec_.method)) {
-      if (!loc.spec_.geometry.cameras) throw cgpip::InputError(what + ": geometry: no cameras");
-      loc.transform_ = RigidTransform::from_json(j.at("transform"), what);
-    }
-    if (j.contains("image_size")) {
-      const auto size = j["image_size"].get<std::vector<int>>();
-      if (size.size() != 2 || size[0] <= 0 || size[1] <= 0)
-        throw cgpip::InputError(what + ": \"image_size\" must be [width, height]");
-      loc.spec_.image_width = size[0];
-      loc.spec_.image_height = size[1];
-    } else if (loc.spec_.geometry.cameras) {
-      loc.spec_.image_width = loc.spec_.geometry.cameras->left.width();
-      loc.spec_.image_height = loc.spec_.geometry.cameras->left.height();
-    }
-    if (loc.spec_.method == Method::hybrid)
-      loc.spec_.residual = residual_from_string(j.value("residual", std::string("ann")));
-    const auto extra = loc.spec_.method == Method::hybrid ? 3 : 0;
-    const auto n_in = static_cast<Eigen::Index>(loc.spec_.inputs.size()) + extra;
-    const auto n_out = static_cast<Eigen::Index>(loc.spec_.targets.size());
-    if (uses_kernel_ridge(loc.spec_)) {
-      KernelRidge k = KernelRidge::from_json(j.at("kernel_ridge"), what);
-      if (k.inputs() != n_in || k.outputs() != n_out)
-        throw cgpip::InputError(what + ": the kernel ridge's size does not match its inputs and targets");
-      loc.kernel_ridge_.push_back(std::move(k));
-    }
-    if (uses_networks(loc.spec_)) {
-      const Json& nets = j.at("networks");
-      if (!nets.is_array() || nets.empty())
-        throw cgpip::InputError(what + ": \"networks\" must be a non-empty array");
-      for (const auto& n : nets) {
-        Mlp net = Mlp::from_json(n, what);
-        if (net.inputs() != n_in || net.outputs() != n_out) {
-          throw cgpip::InputError(what + ": the network's size does not match its inputs and targets");
-        }
-        loc.networks_.push_back(std::move(net));
-      }
-      loc.spec_.ensemble = static_cast<int>(loc.networks_.size());
-    }
-    return loc;
-  } catch (const Json::exception& e) {
-    throw cgpip::InputError(what + ": " + e.what());
+    loc.spec_.method = method_from_string(method.string());
+  } catch (const cgpip::InputError& e) {
+    method.fail(e.what());
   }
+  loc.spec_.inputs = j.require<std::vector<std::string>>("inputs");
+  loc.spec_.targets = j.require<std::vector<std::string>>("targets");
+  if (const auto geometry = j.find("geometry")) loc.spec_.geometry = GeometrySpec::from_json(*geometry);
+  if (uses_geometry(loc.spec_.method)) {
+    if (!loc.spec_.geometry.cameras) j.fail("geometry: no cameras");
+    loc.transform_ = RigidTransform::from_json(j["transform"]);
+  }
+  if (const auto size = j.find("image_size")) {
+    size->size(2, 2);
+    loc.spec_.image_width = (*size)[0].as<int>(1, 1 << 16);
+    loc.spec_.image_height = (*size)[1].as<int>(1, 1 << 16);
+  } else if (loc.spec_.geometry.cameras) {
+    loc.spec_.image_width = loc.spec_.geometry.cameras->left.width();
+    loc.spec_.image_height = loc.spec_.geometry.cameras->left.height();
+  }
+  if (loc.spec_.method == Method::hybrid) {
+    const auto residual = j.find("residual");
+    try {
+      loc.spec_.residual = residual_from_string(residual ? residual->string() : std::string("ann"));
+    } catch (const cgpip::InputError& e) {
+      if (!residual) throw;
+      residual->fail(e.what());
+    }
+  }
+  const auto extra = loc.spec_.method == Method::hybrid ? 3 : 0;
+  const auto n_in = static_cast<Eigen::Index>(loc.spec_.inputs.size()) + extra;
+  const auto n_out = static_cast<Eigen::Index>(loc.spec_.targets.size());
+  if (uses_kernel_ridge(loc.spec_)) {
+    const cgpip::JsonValue jk = j["kernel_ridge"];
+    KernelRidge k = KernelRidge::from_json(jk);
+    if (k.inputs() != n_in || k.outputs() != n_out)
+      jk.fail("the kernel ridge's size does not match its inputs and targets");
+    loc.kernel_ridge_.push_back(std::move(k));
+  }
+  if (uses_networks(loc.spec_)) {
+    for (const cgpip::JsonValue& n : j["networks"].elements(1, 1024)) {
+      Mlp net = Mlp::from_json(n);
+      if (net.inputs() != n_in || net.outputs() != n_out)
+        n.fail("the network's size does not match its inputs and targets");
+      loc.networks_.push_back(std::move(net));
+    }
+    loc.spec_.ensemble = static_cast<int>(loc.networks_.size());
+  }
+  return loc;
 }
 
 CvResult cross_validate(const Table& table, const LocaliserSpec& spec, const std::vector<long>& groups,

@@ -7,12 +7,16 @@
 #include <random>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/json_reader.hpp"
 #include "icv/localisation/folds.hpp"
 
 namespace icv::localisation {
 namespace {
 
 using Json = nlohmann::json;
+
+// Far above any network icv-learn-loc trains; the arrays' own lengths bound what is allocated.
+constexpr std::size_t kMaxJsonMatrixSide = std::size_t{1} << 20;
 
 Json matrix_to_json(const Eigen::MatrixXd& m) {
   Json rows = Json::array();
@@ -24,26 +28,22 @@ Json matrix_to_json(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-Eigen::MatrixXd matrix_from_json(const Json& j, const std::string& what) {
-  if (!j.is_array() || j.empty() || !j[0].is_array()) throw cgpip::InputError(what + ": expected a matrix");
-  Eigen::MatrixXd m(static_cast<Eigen::Index>(j.size()), static_cast<Eigen::Index>(j[0].size()));
-  for (std::size_t r = 0; r < j.size(); ++r) {
-    if (!j[r].is_array() || j[r].size() != j[0].size()) throw cgpip::InputError(what + ": ragged matrix");
-    for (std::size_t c = 0; c < j[r].size(); ++c) {
-      if (!j[r][c].is_number()) throw cgpip::InputError(what + ": not a number");
-      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = j[r][c].get<double>();
-    }
+Eigen::MatrixXd matrix_from_json(const cgpip::JsonValue& j) {
+  const auto rows = j.elements(1, kMaxJsonMatrixSide);
+  const std::size_t cols = rows[0].size(1, kMaxJsonMatrixSide);
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(cols));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto row = rows[r].elements(cols, cols);
+    for (std::size_t c = 0; c < cols; ++c)
+      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = row[c].number();
   }
   return m;
 }
 
-Eigen::RowVectorXd row_from_json(const Json& j, const std::string& what) {
-  if (!j.is_array() || j.empty()) throw cgpip::InputError(what + ": expected an array of numbers");
-  Eigen::RowVectorXd v(static_cast<Eigen::Index>(j.size()));
-  for (std::size_t i = 0; i < j.size(); ++i) {
-    if (!j[i].is_number()) throw cgpip::InputError(what + ": not a number");
-    v(static_cast<Eigen::Index>(i)) = j[i].get<double>();
-  }
+Eigen::RowVectorXd row_from_json(const cgpip::JsonValue& j) {
+  const auto elements = j.elements(1, kMaxJsonMatrixSide);
+  Eigen::RowVectorXd v(static_cast<Eigen::Index>(elements.size()));
+  for (std::size_t i = 0; i < elements.size(); ++i) v(static_cast<Eigen::Index>(i)) = elements[i].number();
   return v;
 }
 
@@ -102,16 +102,14 @@ Eigen::MatrixXd Normaliser::invert(const Eigen::MatrixXd& z) const {
 
 Json Normaliser::to_json() const { return {{"mean", row_to_json(mean)}, {"scale", row_to_json(scale)}}; }
 
-Normaliser Normaliser::from_json(const Json& j) {
+Normaliser Normaliser::from_json(const Json& j) { return from_json(cgpip::JsonValue(j, "normaliser")); }
+
+Normaliser Normaliser::from_json(const cgpip::JsonValue& j) {
   Normaliser n;
-  if (!j.is_object() || !j.contains("mean") || !j.contains("scale")) {
-    throw cgpip::InputError("normaliser: expected {mean, scale}");
-  }
-  n.mean = row_from_json(j["mean"], "normaliser mean");
-  n.scale = row_from_json(j["scale"], "normaliser scale");
-  if (n.mean.size() != n.scale.size() || (n.scale.array() <= 0.0).any()) {
-    throw cgpip::InputError("normaliser: mean and scale differ in length or a scale is not positive");
-  }
+  n.mean = row_from_json(j["mean"]);
+  n.scale = row_from_json(j["scale"]);
+  if (n.mean.size() != n.scale.size() || (n.scale.array() <= 0.0).any())
+    j.fail("mean and scale differ in length or a scale is not positive");
   return n;
 }
 
@@ -270,31 +268,29 @@ Json Mlp::to_json() const {
           {"layers", layers}};
 }
 
-Mlp Mlp::from_json(const Json& j, const std::string& what) {
-  try {
-    Mlp m;
-    if (!j.is_object() || !j.contains("layers") || !j["layers"].is_array() || j["layers"].empty()) {
-      throw cgpip::InputError("no layers");
+Mlp Mlp::from_json(const Json& j, const std::string& what) { return from_json(cgpip::JsonValue(j, what)); }
+
+Mlp Mlp::from_json(const cgpip::JsonValue& j) {
+  Mlp m;
+  const auto layers = j["layers"].elements(1, kMaxJsonMatrixSide);
+  if (const auto activation = j.find("activation")) {
+    try {
+      m.activation_ = activation_from_string(activation->string());
+    } catch (const cgpip::InputError& e) {
+      activation->fail(e.what());
     }
-    m.activation_ = activation_from_string(j.value("activation", std::string("tanh")));
-    m.in_norm_ = Normaliser::from_json(j.at("input_normaliser"));
-    m.out_norm_ = Normaliser::from_json(j.at("target_normaliser"));
-    Eigen::Index width = m.in_norm_.mean.size();
-    for (const auto& l : j["layers"]) {
-      Layer layer{matrix_from_json(l.at("weights"), "weights"),
-                  row_from_json(l.at("bias"), "bias").transpose()};
-      if (layer.w.cols() != width || layer.b.size() != layer.w.rows())
-        throw cgpip::InputError("layer sizes do not chain");
-      width = layer.w.rows();
-      m.layers_.push_back(std::move(layer));
-    }
-    if (width != m.out_norm_.mean.size()) throw cgpip::InputError("last layer does not match the targets");
-    return m;
-  } catch (const cgpip::InputError& e) {
-    throw cgpip::InputError(what + ": network: " + e.what());
-  } catch (const Json::exception& e) {
-    throw cgpip::InputError(what + ": network: " + e.what());
   }
+  m.in_norm_ = Normaliser::from_json(j["input_normaliser"]);
+  m.out_norm_ = Normaliser::from_json(j["target_normaliser"]);
+  Eigen::Index width = m.in_norm_.mean.size();
+  for (const cgpip::JsonValue& l : layers) {
+    Layer layer{matrix_from_json(l["weights"]), row_from_json(l["bias"]).transpose()};
+    if (layer.w.cols() != width || layer.b.size() != layer.w.rows()) l.fail("layer sizes do not chain");
+    width = layer.w.rows();
+    m.layers_.push_back(std::move(layer));
+  }
+  if (width != m.out_norm_.mean.size()) j["layers"].fail("the last layer does not match the targets");
+  return m;
 }
 
 }  // namespace icv::localisation

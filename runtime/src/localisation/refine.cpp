@@ -1,6 +1,7 @@
 #include "icv/localisation/refine.hpp"
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/json_reader.hpp"
 
 namespace icv::localisation {
 
@@ -33,32 +34,38 @@ nlohmann::json GeometryCorrection::to_json() const {
 }
 
 GeometryCorrection GeometryCorrection::from_json(const nlohmann::json& j, const std::string& what) {
-  try {
-    GeometryCorrection c;
-    const auto e = j.at("encoder_offsets_deg").get<std::vector<double>>();
-    const auto l = j.at("left_rotation_deg").get<std::vector<double>>();
-    const auto r = j.at("right_rotation_deg").get<std::vector<double>>();
-    if (e.size() != 9 || l.size() != 3 || r.size() != 3) throw cgpip::InputError("wrong lengths (9, 3, 3)");
-    for (int i = 0; i < 9; ++i) c.encoder_offsets_deg(i) = e[static_cast<std::size_t>(i)];
-    for (int i = 0; i < 3; ++i) {
-      c.left_rotation_deg(i) = l[static_cast<std::size_t>(i)];
-      c.right_rotation_deg(i) = r[static_cast<std::size_t>(i)];
+  return from_json(cgpip::JsonValue(j, what));
+}
+
+GeometryCorrection GeometryCorrection::from_json(const cgpip::JsonValue& j) {
+  // An absent optional vector is zeros; a present one must have its length.
+  const auto numbers = [&](const char* key, std::size_t n, bool required) {
+    std::vector<double> v(n, 0.0);
+    const auto field = j.find(key);
+    if (!field) {
+      if (required) j[key];  // throws "missing field"
+      return v;
     }
-    const auto f = j.value("focal_change_percent", std::vector<double>{0.0, 0.0});
-    if (f.size() != 2) throw cgpip::InputError("focal_change_percent needs 2 values");
-    c.focal_change_percent << f[0], f[1];
-    const auto k1 = j.value("k1_change_hundredths", std::vector<double>{0.0, 0.0});
-    if (k1.size() != 2) throw cgpip::InputError("k1_change_hundredths needs 2 values");
-    c.k1_change_hundredths << k1[0], k1[1];
-    const auto gain = j.value("encoder_gain_percent", std::vector<double>(9, 0.0));
-    if (gain.size() != 9) throw cgpip::InputError("encoder_gain_percent needs 9 values");
-    for (int i = 0; i < 9; ++i) c.encoder_gain_percent(i) = gain[static_cast<std::size_t>(i)];
-    return c;
-  } catch (const nlohmann::json::exception& ex) {
-    throw cgpip::InputError(what + ": correction: " + ex.what());
-  } catch (const cgpip::InputError& ex) {
-    throw cgpip::InputError(what + ": correction: " + ex.what());
+    const auto elements = field->elements(n, n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = elements[i].number();
+    return v;
+  };
+  GeometryCorrection c;
+  const auto e = numbers("encoder_offsets_deg", 9, true);
+  const auto l = numbers("left_rotation_deg", 3, true);
+  const auto r = numbers("right_rotation_deg", 3, true);
+  for (int i = 0; i < 9; ++i) c.encoder_offsets_deg(i) = e[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 3; ++i) {
+    c.left_rotation_deg(i) = l[static_cast<std::size_t>(i)];
+    c.right_rotation_deg(i) = r[static_cast<std::size_t>(i)];
   }
+  const auto f = numbers("focal_change_percent", 2, false);
+  c.focal_change_percent << f[0], f[1];
+  const auto k1 = numbers("k1_change_hundredths", 2, false);
+  c.k1_change_hundredths << k1[0], k1[1];
+  const auto gain = numbers("encoder_gain_percent", 9, false);
+  for (int i = 0; i < 9; ++i) c.encoder_gain_percent(i) = gain[static_cast<std::size_t>(i)];
+  return c;
 }
 
 }  // namespace icv::localisation

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/json_reader.hpp"
 #include "icv/localisation/folds.hpp"
 
 namespace icv::localisation {
@@ -21,20 +22,23 @@ nlohmann::json RigidTransform::to_json() const {
 }
 
 RigidTransform RigidTransform::from_json(const nlohmann::json& j, const std::string& what) {
-  try {
-    RigidTransform t;
-    t.scale = j.at("scale").get<double>();
-    for (int i = 0; i < 3; ++i) {
-      t.translation(i) = j.at("translation").at(static_cast<std::size_t>(i)).get<double>();
-      for (int k = 0; k < 3; ++k) {
-        t.rotation(i, k) =
-            j.at("rotation").at(static_cast<std::size_t>(i)).at(static_cast<std::size_t>(k)).get<double>();
-      }
-    }
-    return t;
-  } catch (const nlohmann::json::exception& e) {
-    throw cgpip::InputError(what + ": transform: " + e.what());
+  return from_json(cgpip::JsonValue(j, what));
+}
+
+RigidTransform RigidTransform::from_json(const cgpip::JsonValue& j) {
+  RigidTransform t;
+  t.scale = j.require<double>("scale");
+  const cgpip::JsonValue translation = j["translation"], rotation = j["rotation"];
+  translation.size(3, 3);
+  rotation.size(3, 3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto e = static_cast<Eigen::Index>(i);
+    t.translation(e) = translation[i].number();
+    const cgpip::JsonValue row = rotation[i];
+    row.size(3, 3);
+    for (std::size_t k = 0; k < 3; ++k) t.rotation(e, static_cast<Eigen::Index>(k)) = row[k].number();
   }
+  return t;
 }
 
 RigidTransform fit_rigid(const Eigen::MatrixXd& src, const Eigen::MatrixXd& dst, bool with_scale) {

@@ -65,6 +65,7 @@ class KernelRidge {
   nlohmann::json to_json() const;
   // Throws cgpip::InputError (prefixed with `what`) when the JSON is not such a model.
   static KernelRidge from_json(const nlohmann::json& j, const std::string& what);
+  static KernelRidge from_json(const cgpip::JsonValue& j);
 
  private:
   Normaliser in_norm_;

@@ -51,6 +51,7 @@ struct GeometrySpec {
 
   nlohmann::json to_json() const;
   static GeometrySpec from_json(const nlohmann::json& j, const std::string& what);
+  static GeometrySpec from_json(const cgpip::JsonValue& j);
 };
 
 struct LocaliserSpec {
@@ -91,6 +92,7 @@ class Localiser {
 
   nlohmann::json to_json() const;
   static Localiser from_json(const nlohmann::json& j, const std::string& what);
+  static Localiser from_json(const cgpip::JsonValue& j);
 
  private:
   LocaliserSpec spec_;

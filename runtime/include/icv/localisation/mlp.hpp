@@ -10,6 +10,10 @@
 #include <string>
 #include <vector>
 
+namespace cgpip {
+class JsonValue;
+}
+
 namespace icv::localisation {
 
 enum class Activation { tanh, relu };
@@ -26,6 +30,7 @@ struct Normaliser {
   Eigen::MatrixXd invert(const Eigen::MatrixXd& z) const;
   nlohmann::json to_json() const;
   static Normaliser from_json(const nlohmann::json& j);
+  static Normaliser from_json(const cgpip::JsonValue& j);
 };
 
 struct TrainOptions {
@@ -66,6 +71,7 @@ class Mlp {
   nlohmann::json to_json() const;
   // Throws cgpip::InputError (prefixed with `what`) when the JSON is not such a network.
   static Mlp from_json(const nlohmann::json& j, const std::string& what);
+  static Mlp from_json(const cgpip::JsonValue& j);
 
  private:
   struct Layer {

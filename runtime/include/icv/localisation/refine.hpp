@@ -8,6 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+namespace cgpip {
+class JsonValue;
+}
+
 namespace icv::localisation {
 
 struct GeometryCorrection {
@@ -32,6 +36,7 @@ struct GeometryCorrection {
   static GeometryCorrection from_vector(const Eigen::Matrix<double, kParameters, 1>& v);
   nlohmann::json to_json() const;
   static GeometryCorrection from_json(const nlohmann::json& j, const std::string& what);
+  static GeometryCorrection from_json(const cgpip::JsonValue& j);
 };
 
 }  // namespace icv::localisation

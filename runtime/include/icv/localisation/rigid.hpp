@@ -6,6 +6,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+namespace cgpip {
+class JsonValue;
+}
+
 namespace icv::localisation {
 
 struct RigidTransform {
@@ -18,6 +22,7 @@ struct RigidTransform {
   Eigen::MatrixXd apply_rows(const Eigen::MatrixXd& points) const;
   nlohmann::json to_json() const;
   static RigidTransform from_json(const nlohmann::json& j, const std::string& what);
+  static RigidTransform from_json(const cgpip::JsonValue& j);
 };
 
 // dst ~ scale * R * src + t over the rows (n x 3 each, n >= 3 points not on one line). With
