@@ -50,22 +50,31 @@ sanitize: deps
 	cmake --build build-asan -j$(JOBS) --target $(UNIT_TESTS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j$(JOBS) -L unit
 
-# libFuzzer on the YARP decoders for FUZZ_SECONDS, with clang in its own build dir; the corpus
-# (seeded with the wire samples of ../shared) and any crash files stay in that build dir.
+# libFuzzer on the YARP decoders for FUZZ_SECONDS, then on the JSON readers (every format the tools
+# read) for FUZZ_JSON_SECONDS each, with clang in its own build dir; the corpora (seeded with the
+# wire samples of ../shared and tests/fuzz/json_seeds) and any crash files stay in that build dir.
 FUZZ_SECONDS ?= 30
+FUZZ_JSON_SECONDS ?= 10
 FUZZ_BUILD ?= build-fuzz
 # Inputs up to 16 KiB: ~5x the executions a second of the 230 KB seed's length (which it truncates).
 FUZZ_MAX_LEN ?= 16384
 YARP_SAMPLES ?= ../shared/datasets/yarp-wire-sample
+JSON_FORMATS := genome manifest checkpoint suite localiser scene toolchain against
 
 fuzz:
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DICV_FUZZ=ON \
 	  -DICV_BUILD_TESTS=OFF -DICV_BUILD_BENCH=OFF
-	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_yarp
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_yarp fuzz_json
 	@if [ ! -d "$(YARP_SAMPLES)" ]; then echo "make fuzz: $(YARP_SAMPLES) is absent (the seed corpus), not running"; \
 	else mkdir -p $(FUZZ_BUILD)/corpus && cp $(YARP_SAMPLES)/*.bin $(FUZZ_BUILD)/corpus/ && \
 	  $(FUZZ_BUILD)/bin/fuzz_yarp -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_MAX_LEN) -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ_BUILD)/ $(FUZZ_BUILD)/corpus; fi
+	@set -e; for f in $(JSON_FORMATS); do \
+	  mkdir -p $(FUZZ_BUILD)/json-corpus/$$f && cp tests/fuzz/json_seeds/$$f/*.json $(FUZZ_BUILD)/json-corpus/$$f/ && \
+	  echo "make fuzz: JSON readers, $$f" && \
+	  ICV_FUZZ_FORMAT=$$f $(FUZZ_BUILD)/bin/fuzz_json -max_total_time=$(FUZZ_JSON_SECONDS) -max_len=65536 \
+	    -rss_limit_mb=1024 -timeout=10 -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/json-$$f- \
+	    $(FUZZ_BUILD)/json-corpus/$$f </dev/null; done
 
 format:
 	find cgpip codegen runtime tools tests datasets -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i

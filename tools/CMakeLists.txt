@@ -20,7 +20,7 @@ icv_add_tool(icv-stereo icv_stereo.cpp icv_stereo)
 icv_add_tool(icv-autolearn icv_autolearn.cpp icv_autolearn icv_pipeline icv_codegen icv_hardware icv_geometry TBB::tbb)
 
 # cgpip-bench: its logic (scoring, suites, gates, reports) is a library the tests link too.
-add_library(icv_bench STATIC bench/score.cpp bench/suite.cpp bench/gates.cpp bench/reports.cpp bench/html_report.cpp
+add_library(icv_bench STATIC bench/score.cpp bench/suite.cpp bench/suite_file.cpp bench/gates.cpp bench/reports.cpp bench/html_report.cpp
   bench/svg.cpp)
 target_include_directories(icv_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(icv_bench PUBLIC icv_pipeline icv_codegen cgpip TBB::tbb)

@@ -117,7 +117,10 @@ std::string provenance_comment(const cgpip::LoadedGenome& genome, const nlohmann
     const auto& g = doc["generator"];
     const bool named = g.is_object() && g.contains("tool") && g["tool"].is_string();
     c << " by "
-      << comment_text(named ? g["tool"].get<std::string>() + " " + g.value("version", std::string())
+      << comment_text(named ? g["tool"].get<std::string>() + " " +
+                                  (g.contains("version") && g["version"].is_string()
+                                       ? g["version"].get<std::string>()
+                                       : "")
                             : g.dump());
   }
   c << ".\n";

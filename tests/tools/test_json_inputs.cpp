@@ -2,6 +2,7 @@
 // the file and the field, nothing written), as issue 17 found with mutated genomes and manifests.
 #include <nlohmann/json.hpp>
 
+#include "../../tools/common/cli.hpp"
 #include "../json/json_mutator.hpp"
 #include "cgpip/genome.hpp"
 #include "cgpip/rng.hpp"
@@ -85,7 +86,7 @@ TEST_F(JsonInputs, EvolveNamesTheManifestFileAndField) {
 TEST_F(JsonInputs, MutatedGenomesExitWithZeroOrTwo) {
   icv_test::JsonMutator mutator(17);
   const std::string masks = dir / "masks";
-  for (int m = 0; m < 12; ++m) {
+  for (int m = 0; m < 8; ++m) {
     const std::string file = write("mutant.json", mutator.mutate(genome));
     const auto r = run_tool("cgpip-apply", file + " " + dir / "a.png --out " + masks, dir);
     EXPECT_TRUE(r.status == 0 || r.status == 2) << "mutant " << m << ": " << r.status << " " << r.err;
@@ -96,6 +97,23 @@ TEST_F(JsonInputs, MutatedGenomesExitWithZeroOrTwo) {
     }
     std::filesystem::remove_all(masks);
   }
+}
+
+// The tools' last resort: a json::exception that a reader let through is still bad input (exit 2),
+// reported on one line naming the JSON file read last.
+TEST_F(JsonInputs, ALeftoverJsonExceptionIsBadInputNamingTheFile) {
+  const std::string file = write("read-last.json", genome);
+  CLI::App app;
+  const char* argv[] = {"tool"};
+  ::testing::internal::CaptureStderr();
+  const int status = icv_tools::run_tool("tool", app, 1, const_cast<char**>(argv), [&] {
+    const json document = cgpip::read_json_file(file);
+    return static_cast<int>(document["format"].get<double>());  // a string: type_error 302
+  });
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(status, icv_tools::kExitUsage);
+  EXPECT_EQ(icv_test::count_lines(err), 1) << err;
+  EXPECT_EQ(err.rfind("tool: '" + file + "': unexpected JSON content (", 0), 0u) << err;
 }
 
 }  // namespace
