@@ -29,6 +29,7 @@ using nlohmann::json;
 enum class Format { genome, manifest, checkpoint, suite, localiser, scene, toolchain, against };
 
 Format format = Format::genome;
+bool verbose = false;  // $ICV_FUZZ_VERBOSE: print each input's outcome (to check the seeds load)
 
 // The checkpoints of json_seeds/checkpoint were taken with these search settings (cgpip-evolve
 // --nodes 12 --islands 2 --sync-interval 2 --seed 1, one or two members); the training images are
@@ -51,13 +52,15 @@ void make_checkpoint_setting() {
 }
 
 void use_harness_fingerprint(json& state) {
-  if (state.is_object() && state.contains("training_fingerprint") && state["training_fingerprint"].is_number_unsigned())
+  if (state.is_object() && state.contains("training_fingerprint") &&
+      state["training_fingerprint"].is_number_unsigned())
     state["training_fingerprint"] = checkpoints->fingerprint;
 }
 
 void restore_checkpoint(json document) {
   use_harness_fingerprint(document);
-  const bool of_committee = document.is_object() && document.contains("states") && document["states"].is_array();
+  const bool of_committee =
+      document.is_object() && document.contains("states") && document["states"].is_array();
   if (of_committee) {
     for (auto& state : document["states"]) use_harness_fingerprint(state);
   }
@@ -78,8 +81,9 @@ void read_as_format(const json& document) {
       restore_checkpoint(document);
       break;
     case Format::suite:
-      // Tasks naming a "dataset" read it relative to the working folder; a missing one is an InputError.
-      icv_bench::suite_from_json(cgpip::JsonValue(document, "s.json"), "s.json");
+      // As if beside the repository's suites, so that the seed's task manifests (../splits) load.
+      icv_bench::suite_from_json(cgpip::JsonValue(document, "s.json"),
+                                 std::filesystem::path(ICV_SOURCE_DIR) / "datasets/suites/s.json");
       break;
     case Format::localiser:
       icv::localisation::Localiser::from_json(document, "model.json");
@@ -108,8 +112,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const char* name = std::getenv("ICV_FUZZ_FORMAT");
   const std::string_view chosen = name ? name : "";
   constexpr std::pair<std::string_view, Format> kFormats[] = {
-      {"genome", Format::genome}, {"manifest", Format::manifest},   {"checkpoint", Format::checkpoint},
-      {"suite", Format::suite},   {"localiser", Format::localiser}, {"scene", Format::scene},
+      {"genome", Format::genome},       {"manifest", Format::manifest},   {"checkpoint", Format::checkpoint},
+      {"suite", Format::suite},         {"localiser", Format::localiser}, {"scene", Format::scene},
       {"toolchain", Format::toolchain}, {"against", Format::against}};
   bool known = false;
   for (const auto& [n, f] : kFormats) {
@@ -119,10 +123,12 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     }
   }
   if (!known) {
-    std::fprintf(stderr, "fuzz_json: set ICV_FUZZ_FORMAT to genome, manifest, checkpoint, suite, localiser, "
-                         "scene, toolchain or against\n");
+    std::fprintf(stderr,
+                 "fuzz_json: set ICV_FUZZ_FORMAT to genome, manifest, checkpoint, suite, localiser, "
+                 "scene, toolchain or against\n");
     std::exit(2);
   }
+  verbose = std::getenv("ICV_FUZZ_VERBOSE") != nullptr;
   if (format == Format::checkpoint) make_checkpoint_setting();
   return 0;
 }
@@ -131,12 +137,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   json document;
   try {
     document = json::parse(std::string_view(reinterpret_cast<const char*>(data), size));
-  } catch (const json::parse_error&) {
-    return 0;  // not JSON: read_json_file's business, not the readers'
+  } catch (const json::exception&) {
+    // Not JSON (a parse_error, or out_of_range for a number like 1e99999): read_json_file turns
+    // either into an InputError; the readers never see it.
+    return 0;
   }
   try {
     read_as_format(document);
-  } catch (const cgpip::InputError&) {
+    if (verbose) std::fprintf(stderr, "fuzz_json: loaded\n");
+  } catch (const cgpip::InputError& e) {
+    if (verbose) std::fprintf(stderr, "fuzz_json: %s\n", e.what());
   }
   return 0;
 }
