@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-namespace cgpip {
-class JsonValue;
-}
+// Complete, not declared: Normaliser::from_json has a json and a JsonValue overload, and a json
+// argument must not try converting itself to an incomplete type.
+#include "cgpip/json_reader.hpp"
 
 namespace icv::localisation {
 
