@@ -20,21 +20,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-std::vector<cgpip::PairPath> pairs_of(const nlohmann::json& list, const fs::path& base,
-                                      const std::string& where) {
-  if (!list.is_array() || list.empty())
-    throw cgpip::InputError(where + ": expected a non-empty list of pairs");
-  std::vector<cgpip::PairPath> out;
-  for (const auto& p : list) {
-    if (!p.is_object() || !p.contains("image") || !p.contains("mask") || !p["image"].is_string() ||
-        !p["mask"].is_string()) {
-      throw cgpip::InputError(where + ": each pair needs \"image\" and \"mask\" paths");
-    }
-    out.push_back({base / p["image"].get<std::string>(), base / p["mask"].get<std::string>()});
-  }
-  return out;
-}
-
 nlohmann::json pair_list(const std::vector<cgpip::PairPath>& pairs) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& p : pairs) {
@@ -170,90 +155,6 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
 }
 
 }  // namespace
-
-Suite load_suite(const fs::path& file) {
-  const nlohmann::json j = cgpip::read_json_file(file, "suite");
-  const std::string where = file.string();
-  if (!j.is_object() || j.value("format", "") != "cgpip-bench-suite") {
-    throw cgpip::InputError(where + ": not a cgpip-bench suite (\"format\": \"cgpip-bench-suite\" missing)");
-  }
-  if (j.value("version", 0) != 1) throw cgpip::InputError(where + ": unsupported suite version (expected 1)");
-  Suite suite;
-  suite.file = file;
-  suite.name = j.value("name", file.stem().string());
-  const fs::path base = file.parent_path();
-  try {
-    if (j.contains("protocol")) {
-      const auto& p = j.at("protocol");
-      Protocol& pr = suite.protocol;
-      pr.time_budget = p.value("time_budget", pr.time_budget);
-      pr.max_evals = p.value("max_evals", pr.max_evals);
-      pr.seeds = p.value("seeds", pr.seeds);
-      pr.threads = p.value("threads", pr.threads);
-      pr.max_side = p.value("max_side", pr.max_side);
-      pr.baselines = p.value("baselines", pr.baselines);
-      pr.committee.members = p.value("committee", pr.committee.members);
-      pr.committee.votes = p.value("votes", pr.committee.votes);
-      pr.holdout.share = p.value("holdout", pr.holdout.share);
-      pr.holdout.tile = p.value("holdout_tile", pr.holdout.tile);
-      pr.augment.copies = p.value("augment", pr.augment.copies);
-      pr.augment.scale_jitter = p.value("scale_jitter", pr.augment.scale_jitter);
-      if (p.contains("pooling"))
-        pr.pooling =
-            cgpip::pooling_from_string(p.at("pooling").get<std::string>(), where + ": protocol.pooling");
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw cgpip::InputError(where + ": malformed protocol (" + e.what() + ")");
-  }
-  const Protocol& pr = suite.protocol;
-  if (pr.seeds.empty()) throw cgpip::InputError(where + ": protocol.seeds is empty");
-  if (pr.time_budget < 0 || (pr.time_budget == 0 && pr.max_evals < 0)) {
-    throw cgpip::InputError(where + ": protocol needs a time_budget > 0 or max_evals >= 0");
-  }
-  if (pr.threads < 0 || pr.max_side < 0)
-    throw cgpip::InputError(where + ": protocol threads and max_side must be >= 0");
-  if (pr.augment.copies < 0 || pr.augment.copies > 64 || pr.augment.scale_jitter < 0 ||
-      pr.augment.scale_jitter > 0.9)
-    throw cgpip::InputError(where + ": protocol augment must be in [0, 64] and scale_jitter in [0, 0.9]");
-  try {
-    cgpip::validate(pr.committee);
-    cgpip::validate(pr.holdout);
-  } catch (const cgpip::InputError& e) {
-    throw cgpip::InputError(where + ": protocol: " + e.what());
-  }
-  if (!j.contains("tasks") || !j["tasks"].is_array() || j["tasks"].empty()) {
-    throw cgpip::InputError(where + ": \"tasks\" must be a non-empty list");
-  }
-  std::set<std::string> keys;
-  for (const auto& t : j["tasks"]) {
-    if (!t.is_object() || !t.contains("key") || !t["key"].is_string() ||
-        t["key"].get<std::string>().empty()) {
-      throw cgpip::InputError(where + ": every task needs a \"key\"");
-    }
-    Task task;
-    task.key = t["key"].get<std::string>();
-    if (!keys.insert(task.key).second)
-      throw cgpip::InputError(where + ": task key " + task.key + " is given twice");
-    const std::string at = where + ": task " + task.key;
-    task.max_side = t.value("max_side", pr.max_side);
-    if (t.contains("dataset")) {
-      if (!t["dataset"].is_string()) throw cgpip::InputError(at + ": \"dataset\" must be a path");
-      const cgpip::Manifest m = cgpip::load_manifest(base / t["dataset"].get<std::string>());
-      task.train = m.train;
-      task.test = m.test;
-    } else {
-      if (!t.contains("train") || !t.contains("test")) {
-        throw cgpip::InputError(at + ": give \"dataset\" or both \"train\" and \"test\"");
-      }
-      task.train = pairs_of(t["train"], base, at + " train");
-      task.test = pairs_of(t["test"], base, at + " test");
-    }
-    if (task.train.empty() || task.test.empty())
-      throw cgpip::InputError(at + ": needs training and test pairs");
-    suite.tasks.push_back(std::move(task));
-  }
-  return suite;
-}
 
 nlohmann::json run_suite(const Suite& suite, const SuiteOptions& options) {
   std::vector<const Task*> chosen;
