@@ -7,23 +7,15 @@
 #include "cgpip/genome.hpp"
 #include "cgpip/json_reader.hpp"
 #include "cgpip/rng.hpp"
+#include "error_of.hpp"
 #include "icv/localisation/localiser.hpp"
 #include "icv/sim/scene.hpp"
 #include "test_support.hpp"
 
 namespace {
 
+using icv_test::error_of;
 using nlohmann::json;
-
-template <typename F>
-std::string error_of(F&& read) {
-  try {
-    read();
-  } catch (const cgpip::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(JsonLimits, ASceneCameraOfABillionPixelsIsARangeError) {
   json scene = cgpip::read_json_file(icv_test::source_dir() / "datasets/sim/scenes/teacher.json");

@@ -4,22 +4,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cgpip/json_reader.hpp"
+#include "error_of.hpp"
 
 namespace {
 
 using cgpip::JsonValue;
+using icv_test::error_of;
 using nlohmann::json;
-
-// The InputError message `read` throws ("" when it does not throw).
-template <typename F>
-std::string error_of(F&& read) {
-  try {
-    read();
-  } catch (const cgpip::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(JsonValue, WrongTypesNameTheFileThePathAndTheKinds) {
   const json doc = json::parse(R"({"format": -1, "nodes": [{}, {}, {}, {"function": 3}], "flag": null})");
