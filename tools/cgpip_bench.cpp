@@ -54,19 +54,11 @@ void emit(const std::string& file, const std::string& text) {
   }
 }
 
-int finish(nlohmann::json& report, const Outputs& o) {
-  icv_bench::Gates gates;
-  gates.min_mcc = o.min_mcc;
-  gates.max_ms = o.max_ms;
-  gates.tolerance = o.tolerance;
-  if (!o.against.empty()) {
-    gates.against = cgpip::read_json_file(o.against, "--against");
-    gates.against_file = o.against;
-    if (cgpip::JsonValue(*gates.against, "--against '" + o.against + "'")
-            .optional<std::string>("schema", "") != "cgpip-bench-report") {
-      throw cgpip::InputError("--against " + o.against + ": not a cgpip-bench JSON report");
-    }
-  }
+icv_bench::Gates gates_of(const Outputs& o) {
+  return icv_bench::read_gates(o.min_mcc, o.max_ms, o.against, o.tolerance);
+}
+
+int finish(nlohmann::json& report, const Outputs& o, const icv_bench::Gates& gates) {
   bool ok = true;
   if (gates.any()) ok = icv_bench::apply_gates(report, gates);
   if (report.contains("tasks")) {
@@ -144,15 +136,17 @@ int main(int argc, char** argv) {
   return icv_tools::run_tool("cgpip-bench", app, argc, argv, [&]() -> int {
     if (score->parsed()) {
       check_outputs(score_out);
+      const icv_bench::Gates gates = gates_of(score_out);
       if (!cache.empty()) score_options.compile.cache_dir = cache;
       const cgpip::Manifest m = cgpip::load_manifest(dataset);
       nlohmann::json report = header("score");
       const auto start = std::chrono::steady_clock::now();
       report.update(icv_bench::score_filters(filters, m, dataset, score_options));
       report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      return finish(report, score_out);
+      return finish(report, score_out, gates);
     }
     check_outputs(suite_out);
+    const icv_bench::Gates gates = gates_of(suite_out);
     icv_bench::Suite s = icv_bench::load_suite(suite_file);
     if (time_budget) s.protocol.time_budget = *time_budget;
     if (max_evals) {
@@ -174,6 +168,6 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_sigint);
     nlohmann::json report = header("suite");
     report.update(icv_bench::run_suite(s, options));
-    return finish(report, suite_out);
+    return finish(report, suite_out, gates);
   });
 }

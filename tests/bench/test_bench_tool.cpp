@@ -244,6 +244,10 @@ TEST(BenchTool, SetUpProblemsAreOneLineAndExitStatus2) {
   TempDir dir;
   const fs::path suite = write_suite(dir, d, false);
   std::ofstream(dir / "bad.json") << "{\"format\": \"cgpip-bench-suite\", \"version\": 1, \"tasks\": []}";
+  // Earlier reports for --against: checked before the suite runs, not after it.
+  std::ofstream(dir / "old_bad_key.json")
+      << R"({"schema": "cgpip-bench-report", "kind": "suite", "tasks": [{"key": 3, "status": "ok", "runs": []}]})";
+  std::ofstream(dir / "old_not_report.json") << R"({"tasks": []})";
   std::ofstream(dir / "Broken.cpp")
       << "#include <icv/icimage.hpp>\nstruct Broken : icv::icFilter { int x = ; };\n";
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -251,6 +255,12 @@ TEST(BenchTool, SetUpProblemsAreOneLineAndExitStatus2) {
       {"suite " + q(dir / "missing.json"), "missing.json"},
       {"suite " + q(dir / "bad.json"), "tasks"},
       {"suite " + q(suite.string()) + " --json " + q(dir / "no/dir/r.json"), "--json"},
+      {"suite " + q(suite.string()) + " --json " + q(dir / "r.json") + " --against " +
+           q(dir / "old_bad_key.json"),
+       "old_bad_key.json': tasks[0].key: expected a string, got a number"},
+      {"suite " + q(suite.string()) + " --json " + q(dir / "r.json") + " --against " +
+           q(dir / "old_not_report.json"),
+       "not a cgpip-bench JSON report"},
       {"score --filter x=" + q(dir / "Broken.cpp") + " --cache " + q(dir / "cache") + " --dataset " +
            q(d.manifest.string()),
        "does not compile"},
@@ -267,6 +277,7 @@ TEST(BenchTool, SetUpProblemsAreOneLineAndExitStatus2) {
     }
   }
   EXPECT_FALSE(fs::exists(dir / "no"));
+  EXPECT_FALSE(fs::exists(dir / "r.json")) << "nothing written for a bad --against";
 }
 
 }  // namespace

@@ -83,6 +83,11 @@ struct Gates {
   bool any() const { return min_mcc || max_ms || against; }
 };
 
+// The gates of cgpip-bench's flags, the --against report read and checked (InputError naming the
+// file and the field), so that a bad file is told before a suite runs, not after.
+Gates read_gates(std::optional<double> min_mcc, std::optional<double> max_ms, const std::string& against_file,
+                 double tolerance);
+
 // Adds "gates" to the report and "gate_failures" to each failing task or filter; returns whether
 // every gate passed (failed tasks fail every gate).
 bool apply_gates(nlohmann::json& report, const Gates& gates);

@@ -40,20 +40,42 @@ std::string earlier_key(const cgpip::JsonValue& item) {
   return item.has("key") ? item.require<std::string>("key") : item.require<std::string>("name");
 }
 
+// Every task's or filter's figures in an earlier report, by key; InputError naming the file and
+// the field when the report does not hold them.
+std::map<std::string, Figures> earlier_report(const nlohmann::json& report, const std::string& file) {
+  std::map<std::string, Figures> old;
+  const cgpip::JsonValue doc(report, "--against '" + file + "'");
+  if (doc.optional<std::string>("schema", "") != "cgpip-bench-report")
+    throw cgpip::InputError("--against " + file + ": not a cgpip-bench JSON report");
+  const bool old_score = doc.optional<std::string>("kind", "") == "score";
+  if (const auto list = doc.find(old_score ? "filters" : "tasks")) {
+    for (const cgpip::JsonValue& item : list->elements())
+      old[earlier_key(item)] = earlier_figures(item, old_score);
+  }
+  return old;
+}
+
 }  // namespace
+
+Gates read_gates(std::optional<double> min_mcc, std::optional<double> max_ms, const std::string& against_file,
+                 double tolerance) {
+  Gates gates;
+  gates.min_mcc = min_mcc;
+  gates.max_ms = max_ms;
+  gates.tolerance = tolerance;
+  if (!against_file.empty()) {
+    gates.against = cgpip::read_json_file(against_file, "--against");
+    gates.against_file = against_file;
+    earlier_report(*gates.against, against_file);  // checked now, before a run it would end
+  }
+  return gates;
+}
 
 bool apply_gates(nlohmann::json& report, const Gates& gates) {
   const bool score = report.value("kind", "") == "score";
   nlohmann::json& items = score ? report["filters"] : report["tasks"];
-  std::map<std::string, Figures> old;
-  if (gates.against) {
-    const cgpip::JsonValue doc(*gates.against, "--against '" + gates.against_file + "'");
-    const bool old_score = doc.optional<std::string>("kind", "") == "score";
-    if (const auto list = doc.find(old_score ? "filters" : "tasks")) {
-      for (const cgpip::JsonValue& item : list->elements())
-        old[earlier_key(item)] = earlier_figures(item, old_score);
-    }
-  }
+  const std::map<std::string, Figures> old =
+      gates.against ? earlier_report(*gates.against, gates.against_file) : std::map<std::string, Figures>{};
   nlohmann::json failures = nlohmann::json::array();
   for (auto& item : items) {
     const std::string key = key_of(item);
