@@ -46,7 +46,7 @@ std::map<std::string, Figures> earlier_report(const nlohmann::json& report, cons
   std::map<std::string, Figures> old;
   const cgpip::JsonValue doc(report, "--against '" + file + "'");
   if (doc.optional<std::string>("schema", "") != "cgpip-bench-report")
-    throw cgpip::InputError("--against " + file + ": not a cgpip-bench JSON report");
+    doc.fail("not a cgpip-bench JSON report (no \"schema\": \"cgpip-bench-report\")");
   const bool old_score = doc.optional<std::string>("kind", "") == "score";
   if (const auto list = doc.find(old_score ? "filters" : "tasks")) {
     for (const cgpip::JsonValue& item : list->elements())
