@@ -34,6 +34,14 @@ std::optional<Triangulation> triangulate(const Ray& left, const Ray& right) {
   return Triangulation{(pl + pr) / 2.0, (pl - pr).norm(), s, t};
 }
 
+double closest_approach_along(const Ray& left, const Ray& right) {
+  const Eigen::Vector3d w = left.origin - right.origin;
+  const double b = left.direction.dot(right.direction);
+  const double d = left.direction.dot(w), e = right.direction.dot(w);
+  const double denom = 1.0 - b * b;
+  return denom > kParallel ? ((b * e - d) + (e - b * d)) / (2.0 * denom) : 0.0;
+}
+
 RangedPoint locate_within(const Ray& left, const Ray& right, double min_range, double max_range) {
   if (!(min_range > 0.0 && min_range <= max_range && std::isfinite(max_range))) {
     throw std::invalid_argument("working range: expected 0 < min <= max, finite");
@@ -43,13 +51,7 @@ RangedPoint locate_within(const Ray& left, const Ray& right, double min_range, d
     const double range = (t->point - origin).norm();
     if (range >= min_range && range <= max_range) return {t->point, false, t->residual};
   }
-  // The closest approach of the two lines, however far behind the eyes: its mean distance along
-  // them, signed; parallel rays meet at infinity (inverse range 0), diverging ones behind (< 0).
-  const Eigen::Vector3d w = left.origin - right.origin;
-  const double b = left.direction.dot(right.direction);
-  const double d = left.direction.dot(w), e = right.direction.dot(w);
-  const double denom = 1.0 - b * b;
-  const double along = denom > kParallel ? ((b * e - d) + (e - b * d)) / (2.0 * denom) : 0.0;
+  const double along = closest_approach_along(left, right);
   const double inverse = along > 0.0 ? 1.0 / along : 0.0;  // behind or parallel: the far end
   const double range = 1.0 / std::clamp(inverse, 1.0 / max_range, 1.0 / min_range);
   Eigen::Vector3d direction = left.direction + right.direction;

@@ -86,13 +86,8 @@ RowRays cast_columns(const GeometryColumns& c, const GeometrySpec& g, const Geom
         continue;
       }
       out.direction.row(r) = (left.direction + right.direction).normalized().transpose();
-      // The closest approach of the two lines, however far behind the eyes: its mean distance
-      // along them, signed. Parallel rays meet at infinity (inverse range 0), diverging ones behind.
-      const Eigen::Vector3d w = left.origin - right.origin;
-      const double b = left.direction.dot(right.direction);
-      const double d = left.direction.dot(w), e = right.direction.dot(w);
-      const double denom = 1.0 - b * b;
-      const double along = denom > 1e-12 ? ((b * e - d) + (e - b * d)) / (2.0 * denom) : 0.0;
+      // Parallel rays meet at infinity (inverse range 0), diverging ones behind (negative).
+      const double along = geo::closest_approach_along(left, right);
       out.inverse_range(r) = along != 0.0 ? 1.0 / (along * unit) : 0.0;
     } catch (const std::domain_error&) {
       // A pixel the distortion model cannot invert: no ray, so no position rather than a made-up one.

@@ -40,6 +40,10 @@ struct Triangulation {
 // Midpoint triangulation of two rays; nullopt when they are (nearly) parallel or the closest
 // points lie behind either origin.
 std::optional<Triangulation> triangulate(const Ray& left, const Ray& right);
+// The mean distance along the two rays of the lines' closest approach, signed: negative when they
+// come closest behind the origins (diverging rays), 0 for parallel rays (they meet at infinity).
+double closest_approach_along(const Ray& left, const Ray& right);
+
 // A position for every pair of rays, given the distances at which the object can be (metres from
 // the midpoint of the two origins): the triangulated point when the rays meet in front of both
 // origins within [min_range, max_range]; otherwise (parallel, diverging, meeting behind an eye,
