@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   cgpip::HoldoutConfig holdout = cgpip::kDefaultHoldout;
   cgpip::CommitteeConfig committee;
   std::string pooling = cgpip::to_string(cgpip::kDefaultPooling);
+  std::string shape = cgpip::to_string(cgpip::kDefaultShapeMode);
   std::string out_file, log_file, stats_file, checkpoint_file, resume_file;
   bool quiet = false, list = false, list_json = false, no_parsimony = false;
   std::int64_t max_evals = -1;
@@ -169,6 +170,10 @@ int main(int argc, char** argv) {
   app.add_option("--votes", committee.votes,
                  "With --committee: the members that must agree for a pixel to be object (0: more than half)")
       ->check(CLI::Range(0, 64));
+  app.add_option("--shape", shape,
+                 "auto: keep only the blobs of the object's size in the training masks (a quarter of the "
+                 "smallest to twice the largest) when that raises the training score; off: every blob")
+      ->capture_default_str();
   app.add_option("--log", log_file, "Write one JSON line per synchronisation to FILE");
   app.add_option("--stats", stats_file, "Write run statistics (JSON) to FILE at the end");
   app.add_option("--checkpoint", checkpoint_file,
@@ -186,6 +191,7 @@ int main(int argc, char** argv) {
     config.parsimony = !no_parsimony;
     const cgpip::Pooling pool = cgpip::pooling_from_string(pooling, "--pooling");
     cgpip::validate(holdout);
+    committee.shape = cgpip::shape_mode_from_string(shape, "--shape");
     cgpip::validate(committee);
     if (config.select_on_heldout && holdout.share <= 0)
       throw cgpip::InputError("--select-on-heldout needs held-out pixels (--holdout > 0)");
@@ -254,6 +260,7 @@ int main(int argc, char** argv) {
                               {"patience", config.patience},
                               {"committee", committee.members},
                               {"votes", result.votes},
+                              {"shape", cgpip::to_string(committee.shape)},
                               {"stop_reason", cgpip::to_string(reason)},
                               {"generations", evolution.generations()}}},
                             {"augmentation",
@@ -276,6 +283,7 @@ int main(int argc, char** argv) {
     info.extra = &extra;
     nlohmann::json document = cgpip::genome_to_json(result.genome, info);
     cgpip::add_committee_json(document, result);
+    cgpip::add_shape_json(document, result);
     cgpip::write_file_atomically(out_file, document.dump(2) + "\n");
 
     if (!stats_file.empty()) {
@@ -305,6 +313,9 @@ int main(int argc, char** argv) {
         std::cerr << " (a committee of " << result.members() << ", " << result.votes << " votes needed)";
       else
         std::cerr << ", " << best.active_nodes << " active nodes";
+      if (result.shape)
+        std::cerr << ", keeping blobs of " << std::setprecision(2) << 100 * result.shape->min_share << "-"
+                  << 100 * result.shape->max_share << "% of the image";
       std::cerr << " -> " << out_file << "\n";
       if (estimate.value("method", "") != "none") {
         const double heldout = estimate["heldout_mcc"].get<double>();

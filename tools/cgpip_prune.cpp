@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
     for (const char* key : {"nodes", "output", "threshold", "fitness", "mcc", "inverted", "active_nodes"})
       document[key] = fresh[key];
     cgpip::add_committee_json(document, pruned);
+    cgpip::add_shape_json(document, pruned);
     int tried = 0, accepted = 0, passes = 0;
     double fitness_before = r.fitness_before, fitness_after = r.fitness_after;
     for (const auto& m : result.members) {

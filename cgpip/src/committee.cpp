@@ -113,14 +113,36 @@ LoadedGenome CommitteeEvolution::members_filter(int max_side) const {
   return out;
 }
 
+bool choose_shape(LoadedGenome& filter, const TrainingSet& set) {
+  if (set.object_shares.empty()) return false;
+  const DecodedFilter decoded(filter);
+  const ShapeStep band = shape_band(set.object_shares);
+  std::vector<Counts> plain, shaped;
+  Counts shaped_all;
+  for (std::size_t i = 0; i < set.inputs.size(); ++i) {
+    const cv::Mat mask = decoded.run(set.inputs[i]);
+    plain.push_back(count_binary(mask, set.masks[i]));
+    shaped.push_back(count_binary(keep_blobs(mask, band), set.masks[i]));
+    shaped_all += shaped.back();
+  }
+  // Kept only when it helps the training score as the fitness pools it: a filter that finds the
+  // object alone gains nothing from it.
+  if (pooled_score(shaped, set.pooling) <= pooled_score(plain, set.pooling) + kShapeMinGain) return false;
+  filter.shape = band;
+  filter.shaped_mcc = mcc(shaped_all);
+  return true;
+}
+
 LoadedGenome CommitteeEvolution::result(int max_side) const {
   LoadedGenome out = members_filter(max_side);
-  if (!out.is_committee()) return out;
-  const DecodedFilter filter(out);
-  Counts counts;
-  for (std::size_t i = 0; i < set_.inputs.size(); ++i)
-    counts += count_binary(filter.run(set_.inputs[i]), set_.masks[i]);
-  out.committee_mcc = mcc(counts);
+  if (out.is_committee()) {
+    const DecodedFilter filter(out);
+    Counts counts;
+    for (std::size_t i = 0; i < set_.inputs.size(); ++i)
+      counts += count_binary(filter.run(set_.inputs[i]), set_.masks[i]);
+    out.committee_mcc = mcc(counts);
+  }
+  if (committee_.shape == ShapeMode::kAuto) choose_shape(out, set_);
   return out;
 }
 
@@ -128,13 +150,14 @@ CommitteeEvolution::Estimate CommitteeEvolution::estimate() const {
   Estimate e;
   if (!set_.has_validation()) return e;
   e.available = true;
-  if (evolutions_.size() == 1) {
+  const LoadedGenome filter_result = result(0);
+  if (!filter_result.is_committee() && !filter_result.shape) {
     // In the direction the filter is read: an inverted filter's score is negated.
     e.heldout_mcc = 1.0 - first().best_evaluation().validation_fitness;
     return e;
   }
-  // The committee's mask on the held-out pixels, pooled as its members' fitness is.
-  const DecodedFilter filter(members_filter(0));
+  // The filter's mask on the held-out pixels, pooled as its members' fitness is.
+  const DecodedFilter filter(filter_result);
   std::vector<Counts> per_image;
   for (std::size_t i = 0; i < set_.inputs.size(); ++i) {
     cv::Mat votes;

@@ -148,6 +148,8 @@ TrainingSet make_training_set(const std::vector<LabelledImage>& images, const Au
     add_image(set, li.image, li.mask, held_out[i]);
   }
   set.originals = static_cast<int>(images.size());
+  for (const auto& li : images)
+    set.object_shares.push_back(cv::countNonZero(li.mask == 255) / static_cast<double>(li.mask.total()));
   Rng rng(seed ^ 0x4155474dULL);
   for (int k = 0; k < config.copies; ++k) {
     for (std::size_t i = 0; i < images.size(); ++i) {
@@ -275,7 +277,8 @@ cv::Mat vote_masks(const std::vector<cv::Mat>& masks, int needed) {
   return count >= needed;
 }
 
-DecodedFilter::DecodedFilter(const LoadedGenome& filter) : votes_(filter.votes), max_side_(filter.max_side) {
+DecodedFilter::DecodedFilter(const LoadedGenome& filter)
+    : shape_(filter.shape), votes_(filter.votes), max_side_(filter.max_side) {
   for (int k = 0; k < filter.members(); ++k) {
     const CommitteeMember m = filter.member(k);
     phenotypes_.push_back(decode(m.genome));
@@ -289,7 +292,8 @@ cv::Mat DecodedFilter::run(const Channels& channels) const {
     masks.push_back(
         threshold_output(run_phenotype(phenotypes_[k], channels), phenotypes_[k].threshold, inverted_[k]));
   }
-  return masks.size() == 1 ? masks.front() : vote_masks(masks, votes_);
+  cv::Mat mask = masks.size() == 1 ? masks.front() : vote_masks(masks, votes_);
+  return shape_ ? keep_blobs(mask, *shape_) : mask;
 }
 
 cv::Mat apply_filter(const LoadedGenome& genome, const cv::Mat& image_bgr8) {

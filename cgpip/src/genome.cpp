@@ -306,19 +306,26 @@ LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin
 LoadedGenome genome_from_json(const JsonValue& j) {
   if (j.require<std::string>("format") != "cgpip-genome") j["format"].fail("expected \"cgpip-genome\"");
   const int version = j.require<int>("version");
-  if (version != 1 && version != 2)
-    j["version"].fail("unsupported genome version (this tool reads versions 1 and 2)");
+  if (version < 1 || version > 3)
+    j["version"].fail("unsupported genome version (this tool reads versions 1 to 3)");
   LoadedGenome out;
   out.genome = genome_body_from_json(j, j.where());
   out.max_side = j.optional<int>("max_side", 0, 0, std::numeric_limits<int>::max());
   out.fitness = j.optional<double>("fitness", 1.0);
   out.mcc = member_mcc_from_json(j);
   const auto committee = j.find("committee");
-  if (version == 2) {
-    if (!committee) j.fail("a version 2 genome needs a 'committee'");
-    committee_from_json(*committee, out);
-  } else if (committee) {
-    committee->fail("a committee needs genome version 2");
+  if (version == 2 && !committee) j.fail("a version 2 genome needs a 'committee'");
+  if (version == 1 && committee) committee->fail("a committee needs genome version 2 or 3");
+  if (committee) committee_from_json(*committee, out);
+  const auto shape = j.find("shape");
+  if (version == 3 && !shape) j.fail("a version 3 genome needs a 'shape'");
+  if (version < 3 && shape) shape->fail("a shape step needs genome version 3");
+  if (shape) {
+    ShapeStep step;
+    step.min_share = shape->require<double>("min_share", 0.0, 1.0);
+    step.max_share = shape->require<double>("max_share", step.min_share, 1.0);
+    out.shape = step;
+    out.shaped_mcc = shape->optional<double>("mcc", 0.0);
   }
   return out;
 }
@@ -335,6 +342,15 @@ void add_committee_json(nlohmann::json& document, const LoadedGenome& filter) {
   }
   document["version"] = 2;
   document["committee"] = {{"votes", filter.votes}, {"mcc", filter.committee_mcc}, {"members", members}};
+}
+
+void add_shape_json(nlohmann::json& document, const LoadedGenome& filter) {
+  if (!filter.shape) return;
+  document["version"] = 3;
+  document["shape"] = {{"keep", "blobs whose area share is in [min_share, max_share]"},
+                       {"min_share", filter.shape->min_share},
+                       {"max_share", filter.shape->max_share},
+                       {"mcc", filter.shaped_mcc}};
 }
 
 LoadedGenome load_genome(const std::string& file) {

@@ -234,13 +234,21 @@ PrunedFilter prune_filter(const cgpip::LoadedGenome& filter, const cgpip::Traini
     out.masks_identical = out.masks_identical && r.masks_identical;
     out.members.push_back(std::move(r));
   }
-  if (filter.is_committee() && !out.masks_identical) {
-    // Some member's masks changed: the committee's training MCC is measured again.
-    const cgpip::DecodedFilter decoded(out.filter);
-    cgpip::Counts counts;
-    for (std::size_t i = 0; i < set.inputs.size(); ++i)
-      counts += cgpip::count_binary(decoded.run(set.inputs[i]), set.masks[i]);
-    out.filter.committee_mcc = cgpip::mcc(counts);
+  if (!out.masks_identical) {
+    // Some member's masks changed: the committee's and the shaped training MCCs are measured again.
+    auto measure = [&](const cgpip::LoadedGenome& f) {
+      const cgpip::DecodedFilter decoded(f);
+      cgpip::Counts counts;
+      for (std::size_t i = 0; i < set.inputs.size(); ++i)
+        counts += cgpip::count_binary(decoded.run(set.inputs[i]), set.masks[i]);
+      return cgpip::mcc(counts);
+    };
+    if (filter.shape) out.filter.shaped_mcc = measure(out.filter);
+    if (filter.is_committee()) {
+      cgpip::LoadedGenome votes_only = out.filter;
+      votes_only.shape.reset();
+      out.filter.committee_mcc = measure(votes_only);
+    }
   }
   return out;
 }

@@ -63,6 +63,13 @@ icImage icImage::vote(std::initializer_list<icImage> members, int needed) {
   return icImage(votes);
 }
 
+icImage icImage::keepBlobs(const icImage& mask, double minShare, double maxShare) {
+  cv::Mat kept;
+  cgpip::keep_blobs(mask.mat_ != 0.0f, {.min_share = minShare, .max_share = maxShare})
+      .convertTo(kept, CV_32F);
+  return icImage(kept);
+}
+
 // clang-format off
 // Per signature: the parameter list, how it fills the genes, the second operand, the flags of the
 // genes it takes, the arity, and the arguments taken from a gene set `q` (for the registry).

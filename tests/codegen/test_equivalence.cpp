@@ -130,6 +130,26 @@ Built build_all() {
     }
   }
 
+  // Shape steps on random genomes and committees: bands of random width, some keeping nothing,
+  // the 1.0 bound and shares that are not short decimals, so that the emitted literals must read
+  // back exactly.
+  for (int seed = 301; seed <= 310; ++seed) {
+    cgpip::Rng grng(static_cast<std::uint64_t>(seed));
+    cgpip::LoadedGenome g;
+    g.genome = cgpip::random_genome(30, grng);
+    g.max_side = seed % 3 == 0 ? 0 : 160;
+    g.mcc = seed % 4 == 0 ? -0.4 : 0.4;
+    if (seed % 2) {
+      for (int k = 1; k < 3; ++k) g.committee.push_back({cgpip::random_genome(30, grng), 0.4});
+      g.votes = 2;
+    }
+    const double low = grng.uniform(0.0, 0.02) / 3.0,
+                 high = seed % 5 == 0 ? 1.0 : low + grng.uniform(0.0, 0.5);
+    g.shape = cgpip::ShapeStep{.min_share = low, .max_share = high};
+    g.shaped_mcc = 0.5;
+    b.cases.push_back({"Shape" + std::to_string(seed), g, "shape"});
+  }
+
   // Frames: synthetic ones of odd sizes, and real ones.
   {
     cv::Mat frame(71, 97, CV_8UC3);
@@ -151,6 +171,7 @@ Built build_all() {
     nlohmann::json doc =
         cgpip::genome_to_json(c.genome.genome, {c.genome.max_side, c.genome.fitness, c.genome.mcc});
     cgpip::add_committee_json(doc, c.genome);
+    cgpip::add_shape_json(doc, c.genome);
     const auto code = icv::codegen::emit_cpp(c.genome, doc, c.name, c.name + ".json", false);
     write_file(dir / (c.name + ".hpp"), code.header);
     write_file(dir / (c.name + ".cpp"), code.source);
@@ -229,7 +250,7 @@ void expect_group_equal(const std::string& group) {
 
 // One test, so that ctest (one process per test) builds and compiles everything once.
 TEST(Equivalence, EmittedFiltersMatchTheInterpreter) {
-  for (const char* group : {"random", "function", "original", "pruned", "committee"}) {
+  for (const char* group : {"random", "function", "original", "pruned", "committee", "shape"}) {
     SCOPED_TRACE(group);
     expect_group_equal(group);
   }

@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", config.threads, "Threads");
   app.add_option("--seeds", seeds, "Seeds (one run each)");
   app.add_option("--max-side", max_side, "Working scale");
+  int test_side = -1;
+  app.add_option("--test-side", test_side, "Scale the test pairs are scored at (default: the working scale)");
   app.add_option("--augment", augment.copies, "Augmented copies per training image");
   app.add_option("--scale-jitter", augment.scale_jitter, "Scale jitter of the augmented copies");
   app.add_option("--pooling", pooling, "pooled, mean or min: how per-image counts become the fitness");
@@ -68,6 +70,8 @@ int main(int argc, char** argv) {
   app.add_flag("--baselines", baselines, "Also train and score Otsu, channel box and the random forest");
   app.add_flag("--json", json, "JSON lines output");
   int committee = 0;
+  std::string shape = cgpip::to_string(cgpip::kDefaultShapeMode);
+  app.add_option("--shape", shape, "auto or off: the shape step after the threshold (cgpip-evolve --shape)");
   app.add_option("--committee", committee, "Also evolve a committee of K with the same budget, shared");
 
   return icv_tools::run_tool("cgpip-quality", app, argc, argv, [&]() -> int {
@@ -75,10 +79,11 @@ int main(int argc, char** argv) {
     config.time_budget = max_evals >= 0 ? 0.0 : seconds;
     config.max_evals = max_evals;
     const cgpip::Pooling pool = cgpip::pooling_from_string(pooling, "--pooling");
+    const cgpip::ShapeMode shape_mode = cgpip::shape_mode_from_string(shape, "--shape");
     for (const auto& file : datasets) {
       const cgpip::Manifest m = cgpip::load_manifest(file);
       const auto train = cgpip::load_pairs(m.train, max_side);
-      const auto test = cgpip::load_pairs(m.test, max_side);
+      const auto test = cgpip::load_pairs(m.test, test_side >= 0 ? test_side : max_side);
       if (baselines) {
         nlohmann::json r = {{"dataset", m.name}, {"baselines", nlohmann::json::object()}};
         for (const auto& b : cgpip::run_baselines(train, test)) r["baselines"][b.name] = b.test_mcc;
@@ -100,13 +105,17 @@ int main(int argc, char** argv) {
           }
         });
         const cgpip::Evaluation& chosen = evolution.best_evaluation();
-        const cgpip::LoadedGenome genome = single({evolution.best(), chosen.mcc}, max_side);
+        const cgpip::LoadedGenome plain = single({evolution.best(), chosen.mcc}, max_side);
+        cgpip::LoadedGenome genome = plain;
+        if (shape_mode == cgpip::ShapeMode::kAuto) cgpip::choose_shape(genome, set);
         const cgpip::LoadedGenome champion =
             single({evolution.champion(), evolution.champion_evaluation().mcc}, max_side);
         nlohmann::json r = {{"dataset", m.name},
                             {"seed", seed},
                             {"train_mcc", chosen.mcc},
                             {"test_mcc", test_mcc(genome, test)},
+                            {"shape", genome.shape.has_value()},
+                            {"test_mcc_without_shape", test_mcc(plain, test)},
                             {"evaluations", evolution.stats().evaluations},
                             {"seconds", evolution.stats().wall_seconds},
                             {"active_nodes", chosen.active_nodes},
@@ -124,7 +133,7 @@ int main(int argc, char** argv) {
         if (committee > 0) {
           // The committee as cgpip-evolve --committee K evolves it (budget shared), and each of its
           // members alone, with every number of votes.
-          cgpip::CommitteeEvolution members(set, config, {.members = committee});
+          cgpip::CommitteeEvolution members(set, config, {.members = committee, .shape = shape_mode});
           members.run(nullptr);
           cgpip::LoadedGenome filter = members.result(max_side);
           nlohmann::json by_votes = nlohmann::json::array(), singles = nlohmann::json::array();

@@ -136,6 +136,57 @@ TEST_F(GeneraliseTool, KilledAndResumedCommitteeEndsWithTheUninterruptedOne) {
   EXPECT_FALSE(std::filesystem::exists(dir / "never.json"));
 }
 
+// Two dark frames with a bright 20x20 object (labelled) and a bright 120x120 region labelled
+// background: a filter by brightness finds both; the shape step keeps the object only.
+void write_cluttered_pair(const TempDir& dir, const std::string& name, int x) {
+  cv::Mat image(200, 200, CV_8UC3, cv::Scalar::all(20)), mask = cv::Mat::zeros(200, 200, CV_8U);
+  image(cv::Rect(x, 10, 20, 20)).setTo(cv::Scalar::all(230));
+  mask(cv::Rect(x, 10, 20, 20)).setTo(255);
+  image(cv::Rect(60, 60, 120, 120)).setTo(cv::Scalar::all(230));
+  cv::imwrite(dir / (name + ".png"), image);
+  cv::imwrite(dir / (name + "_mask.png"), mask);
+}
+
+TEST_F(GeneraliseTool, TheShapeStepDropsBlobsOfAnotherSizeAndTravelsWithTheGenome) {
+  write_cluttered_pair(dir, "c1", 10);
+  write_cluttered_pair(dir, "c2", 30);
+  const std::string cluttered = "--train '" + dir / "c1.png" + ":" + dir / "c1_mask.png" + "' --train '" +
+                                dir / "c2.png" + ":" + dir / "c2_mask.png" +
+                                "' --max-evals 300 --seed 2 --quiet";
+  auto r = run_tool("cgpip-evolve", cluttered + " --shape off --out " + dir / "off.json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = run_tool("cgpip-evolve", cluttered + " --out " + dir / "auto.json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto off = json_file("off.json"), shaped = json_file("auto.json");
+  EXPECT_EQ(off["search"]["shape"], "off");
+  EXPECT_EQ(shaped["search"]["shape"], "auto");
+  EXPECT_EQ(off["nodes"], shaped["nodes"]);  // the step is chosen on the result; the search is the same
+  EXPECT_FALSE(off.contains("shape"));
+  // The premise: 300 evaluations find the bright pixels, not the object alone.
+  ASSERT_LT(std::abs(off["mcc"].get<double>()), 0.9) << "the search separated the object alone";
+  ASSERT_TRUE(shaped.contains("shape")) << shaped.dump();
+  EXPECT_EQ(shaped["version"], 3);
+  EXPECT_GT(shaped["shape"]["mcc"].get<double>(), std::abs(off["mcc"].get<double>()));
+
+  // Apply, prune and emit carry it: the distractor is gone from the mask.
+  r = run_tool("cgpip-apply", dir / "auto.json" + " " + dir / "c1.png" + " --out " + dir / "m", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const cv::Mat m = cv::imread(dir / "m/c1.png", cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(m.empty());
+  EXPECT_EQ(cv::countNonZero(m(cv::Rect(60, 60, 120, 120))), 0);
+  EXPECT_GT(cv::countNonZero(m(cv::Rect(10, 10, 20, 20))), 200);
+  r = run_tool("cgpip-prune",
+               dir / "auto.json" + " " + cluttered.substr(0, cluttered.find(" --max-evals")) + " --out " +
+                   dir / "p.json",
+               dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_file("p.json")["shape"]["min_share"], shaped["shape"]["min_share"]);
+  r = run_tool("cgpip-emit", dir / "auto.json" + " --name BrickShape --out " + dir / "src", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(icv_test::slurp(dir / "src/BrickShape.cpp").find("icImage::keepBlobs(member0(), "),
+            std::string::npos);
+}
+
 TEST_F(GeneraliseTool, BadGeneralisationFlagsGetOneLineAndStatusTwo) {
   const std::string out = dir / "never.json";
   const std::string o = " --max-evals 10 --out " + out;
@@ -147,6 +198,7 @@ TEST_F(GeneraliseTool, BadGeneralisationFlagsGetOneLineAndStatusTwo) {
     EXPECT_FALSE(std::filesystem::exists(out));
   };
   expect_error("--pooling average", "--pooling");
+  expect_error("--shape blobs", "--shape");
   expect_error("--holdout 0.7", "--holdout");
   expect_error("--holdout -0.1", "--holdout");
   expect_error("--holdout 0.25 --holdout-tile 2", "--holdout-tile");

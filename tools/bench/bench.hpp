@@ -38,7 +38,7 @@ struct Protocol {
   int max_side = 320;
   bool baselines = true;
   // The search, as cgpip-evolve's flags of the same names; the defaults are cgpip-evolve's.
-  cgpip::CommitteeConfig committee;
+  cgpip::CommitteeConfig committee{.shape = cgpip::kDefaultShapeMode};
   cgpip::HoldoutConfig holdout = cgpip::kDefaultHoldout;
   cgpip::Pooling pooling = cgpip::kDefaultPooling;
   cgpip::AugmentConfig augment;

@@ -98,6 +98,7 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
     info.evaluations = evolution.stats().evaluations;
     nlohmann::json genome = cgpip::genome_to_json(small.genome, info);
     cgpip::add_committee_json(genome, small);
+    cgpip::add_shape_json(genome, small);
     runs.push_back({{"seed", seed},
                     {"evaluations", evolution.stats().evaluations},
                     {"seconds", evolution.stats().wall_seconds},
@@ -110,6 +111,12 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
                     {"images", rows},
                     {"curve", curve},
                     {"genome", genome}});
+    if (small.shape) {
+      // What the shape step changed on the test pairs (docs/benchmarks.md measures it).
+      cgpip::LoadedGenome unshaped = small;
+      unshaped.shape.reset();
+      runs.back()["test_without_shape"] = metrics_json(pooled_counts(unshaped, test, nullptr, nullptr));
+    }
     if (estimate.available) {
       heldout_mccs.push_back(estimate.heldout_mcc);
       runs.back()["estimate"] = {{"method", "held-out tiles"},

@@ -15,12 +15,18 @@
 namespace cgpip {
 
 struct CommitteeConfig {
-  int members = 1;  // 1: a single genome, as without a committee
-  int votes = 0;    // votes a pixel needs to be object; 0: more than half the members
+  int members = 1;                    // 1: a single genome, as without a committee
+  int votes = 0;                      // votes a pixel needs to be object; 0: more than half the members
+  ShapeMode shape = ShapeMode::kOff;  // whether the result may keep only blobs of the object's size
   int effective_votes() const { return votes > 0 ? votes : majority(members); }
 };
 // Throws InputError naming the flag when a value is out of range.
 void validate(const CommitteeConfig& committee);
+
+// Gives `filter` (which must have no shape step yet) the shape band of the set's training masks
+// when that raises its training score under the set's pooling by more than kShapeMinGain; returns
+// whether it did.
+bool choose_shape(LoadedGenome& filter, const TrainingSet& set);
 
 // The seed of member k: the run's own seed for the first, so that a one-member committee is the
 // plain run.
@@ -41,9 +47,11 @@ class CommitteeEvolution {
   StopReason run(const SyncCallback& on_sync, const std::atomic<bool>* interrupt = nullptr);
 
   // The result at the working scale `max_side`: one genome, or the committee and its votes, with
-  // the committee's MCC on the training set's counted pixels.
+  // the committee's MCC on the training set's counted pixels; with ShapeMode::kAuto, the shape
+  // band of the training masks when it raises the training score by kShapeMinGain.
   LoadedGenome result(int max_side) const;
-  // The result's score on the training set's held-out pixels (validation_mcc is 0 without them):
+  // The result's score on the training set's held-out pixels (validation_mcc is 0 without them),
+  // its shape step included:
   // the estimate of its MCC on other frames, since no member was fitted to those pixels.
   struct Estimate {
     bool available = false;

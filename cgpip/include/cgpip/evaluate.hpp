@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
@@ -63,6 +64,7 @@ struct TrainingSet {
   std::vector<CodedMask> coded_masks;       // masks[i] prepared for the fitness count (same order)
   std::vector<CodedMask> validation_masks;  // the held-out pixels of each image; empty: none
   int originals = 0;                        // the first `originals` entries are the unaugmented images
+  std::vector<double> object_shares;        // each original's object pixels, share of its pixels
   Pooling pooling = Pooling::kPooled;
   bool has_validation() const { return !validation_masks.empty(); }
 };
@@ -114,13 +116,15 @@ cv::Mat vote_masks(const std::vector<cv::Mat>& masks, int needed);
 class DecodedFilter {
  public:
   explicit DecodedFilter(const LoadedGenome& filter);
-  // 7 channels at the working scale in, the 0/255 CV_8U mask at that scale out.
+  // 7 channels at the working scale in, the 0/255 CV_8U mask at that scale out (after the vote
+  // and the shape step).
   cv::Mat run(const Channels& channels) const;
   int max_side() const { return max_side_; }
 
  private:
   std::vector<Phenotype> phenotypes_;
   std::vector<bool> inverted_;
+  std::optional<ShapeStep> shape_;
   int votes_ = 1;
   int max_side_ = 0;
 };

@@ -3,11 +3,13 @@
 
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cgpip/channels.hpp"
 #include "cgpip/functions.hpp"
+#include "cgpip/shape.hpp"
 
 namespace cgpip {
 
@@ -102,6 +104,9 @@ struct LoadedGenome {
   std::vector<CommitteeMember> committee;  // empty: a single genome
   int votes = 1;
   double committee_mcc = 0.0;  // the committee's training MCC (informative)
+  // The blobs kept after the threshold (and the vote); none: every blob (docs/filters.md).
+  std::optional<ShapeStep> shape;
+  double shaped_mcc = 0.0;  // the training MCC with the shape step (informative)
   bool inverted() const { return mcc < 0.0; }
   bool is_committee() const { return !committee.empty(); }
   int members() const { return 1 + static_cast<int>(committee.size()); }
@@ -109,13 +114,14 @@ struct LoadedGenome {
   CommitteeMember member(int k) const {
     return k == 0 ? CommitteeMember{genome, mcc} : committee[static_cast<std::size_t>(k - 1)];
   }
-  // The training MCC to report: the committee's, or the genome's.
-  double training_mcc() const { return is_committee() ? committee_mcc : mcc; }
+  // The training MCC to report: with the shape step, the committee's, or the genome's.
+  double training_mcc() const { return shape ? shaped_mcc : is_committee() ? committee_mcc : mcc; }
 };
 // The votes a committee of n members needs by default: more than half.
 inline int majority(int members) { return members / 2 + 1; }
 
-// Reads a genome JSON document (version 1: one genome; version 2: a committee); throws
+// Reads a genome JSON document (version 1: one genome; version 2: a committee; version 3: either,
+// with a shape step); throws
 // InputError naming `origin` and the problem.
 LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin);
 class JsonValue;
@@ -127,5 +133,7 @@ LoadedGenome load_genome(const std::string& file);
 // Adds the committee of `filter` to a genome document written by genome_to_json for its first
 // member: "version" 2 and a "committee" object (docs/genome-format.md). No change for one genome.
 void add_committee_json(nlohmann::json& document, const LoadedGenome& filter);
+// Adds the shape step of `filter`: "version" 3 and a "shape" object. No change without one.
+void add_shape_json(nlohmann::json& document, const LoadedGenome& filter);
 
 }  // namespace cgpip

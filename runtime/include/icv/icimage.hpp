@@ -186,6 +186,10 @@ class icImage {
   // non-zero, 0 elsewhere; the same as the interpreter's vote (cgpip::vote_masks). The images must
   // have one size (std::invalid_argument otherwise).
   static icImage vote(std::initializer_list<icImage> members, int needed);
+  // A filter's shape step (not a CGP function): the 8-connected blobs of the non-zero pixels whose
+  // area, as a share of the image, is in [minShare, maxShare] become 255, the rest 0; the same as
+  // the interpreter's (cgpip::keep_blobs).
+  static icImage keepBlobs(const icImage& mask, double minShare, double maxShare);
 
  private:
   cv::Mat mat_;
