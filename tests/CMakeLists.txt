@@ -89,7 +89,7 @@ if(TARGET test_saliency_tool)
 endif()
 
 # icv-autolearn end to end on the simulated table scene (icv-sim).
-icv_add_test_dir(autolearn test_autolearn e2e cgpip)
+icv_add_test_dir(autolearn test_autolearn e2e cgpip icv_autolearn)
 if(TARGET test_autolearn)
   add_dependencies(test_autolearn icv-autolearn icv-sim)
 endif()

@@ -76,6 +76,11 @@ void add_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option("--augment", o.augment.copies, "Photometrically augmented copies of each training image")
       ->check(CLI::Range(0, 64));
+  app.add_option("--segmentation", o.segmentation,
+                 "How the object at a fixation is segmented: auto (the dense region when it agrees across "
+                 "the eyes and views, else the stereo-feature cluster), features, dense")
+      ->check(CLI::IsMember({"auto", "features", "dense"}))
+      ->capture_default_str();
   app.add_option("--margin", o.segment.margin, "Pixels around the object left as don't care")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
@@ -256,16 +261,18 @@ int run(const Flags& f) {
           {"format", "cgpip-dataset"}, {"version", 1}, {"name", object.name}, {"train", train}};
       cgpip::write_file_atomically(dir / "manifest.json", manifest.dump(2) + "\n");
       const auto& attempt = report.attempts[static_cast<std::size_t>(object.attempt - 1)];
-      Json extra = {{"training",
-                     {{"manifest", "manifest.json"}, {"source", "icv-autolearn rough stereo segmentation"}}},
-                    {"autolearn",
-                     {{"fixation", pixel_json(attempt.fixation.pixel)},
-                      {"object_box", rect_json(attempt.segment.object)},
-                      {"rough_box", rect_json(attempt.segment.rough)},
-                      {"disparity", attempt.segment.disparity},
-                      {"matches", attempt.segment.cluster.size()}}},
-                    {"generator", {{"tool", "icv-autolearn"}, {"version", cgpip::kVersion}}},
-                    {"created", cgpip::utc_timestamp()}};
+      Json extra = {
+          {"training",
+           {{"manifest", "manifest.json"}, {"source", "icv-autolearn rough segmentation at a fixation"}}},
+          {"autolearn",
+           {{"fixation", pixel_json(attempt.fixation.pixel)},
+            {"object_box", rect_json(attempt.segment.object)},
+            {"rough_box", rect_json(attempt.segment.rough)},
+            {"disparity", attempt.segment.disparity},
+            {"segmentation", attempt.segmentation},
+            {"matches", attempt.segment.cluster.size()}}},
+          {"generator", {{"tool", "icv-autolearn"}, {"version", cgpip::kVersion}}},
+          {"created", cgpip::utc_timestamp()}};
       cgpip::GenomeInfo info;
       info.max_side = options.max_side;
       info.fitness = object.evaluation.fitness;
@@ -290,6 +297,7 @@ int run(const Flags& f) {
                          {"genome", object.name + "/genome.json"},
                          {"cpp", object.name + "/" + class_name + ".cpp"},
                          {"training_mcc", object.evaluation.mcc},
+                         {"segmentation", attempt.segmentation},
                          {"views", object.views},
                          {"active_nodes", object.evaluation.active_nodes},
                          {"evaluations", object.stats.evaluations},
@@ -306,7 +314,9 @@ int run(const Flags& f) {
                 {"learned", a.learned},
                 {"features", {a.segment.left_features, a.segment.right_features}},
                 {"matches", a.segment.matches},
-                {"clusters", a.segment.clusters}};
+                {"clusters", a.segment.clusters},
+                {"segmentation", a.segmentation},
+                {"tried", a.tried}};
       if (a.fixation.point)
         j["point"] = {a.fixation.point->x(), a.fixation.point->y(), a.fixation.point->z()};
       if (a.segment.ok) j["object_box"] = rect_json(a.segment.object);

@@ -13,6 +13,7 @@
 #include <cgpip/evaluate.hpp>
 #include <cgpip/evolve.hpp>
 #include <functional>
+#include <icv/autolearn/region.hpp>
 #include <icv/saliency/attention.hpp>
 #include <icv/saliency/itti.hpp>
 #include <icv/stereo/segment.hpp>
@@ -23,15 +24,20 @@
 namespace icv::autolearn {
 
 struct Options {
-  int objects = 3;                 // detectors to learn
-  int max_attempts = 0;            // fixations tried in all (0: 3 per object)
+  int objects = 3;       // detectors to learn
+  int max_attempts = 0;  // fixations tried in all (0: 3 per object)
   saliency::ModelOptions saliency;
   saliency::AttentionOptions attention;  // ior_decay_s infinite by default here: a still scene
   double centre_prior = 0.0;
   stereo::SegmentOptions segment;
-  cgpip::EvolveConfig evolve;      // the budget (max_evals / time_budget) is per object
+  // How the object at a fixation is segmented: "features" (the stereo-feature cluster only, as the
+  // publications), "dense" (the region candidates of region.hpp only) or "auto" (both; the dense
+  // region when it agrees across the eyes and is not a fragment of the feature cluster's object).
+  std::string segmentation = "auto";
+  RegionOptions region;
+  cgpip::EvolveConfig evolve;  // the budget (max_evals / time_budget) is per object
   cgpip::AugmentConfig augment;
-  int max_side = 320;              // the working scale of the evolution
+  int max_side = 320;  // the working scale of the evolution
   // A detector whose training MCC stays under this is not kept: the rough mask was not an object
   // the function set can separate (a shadow, a patch of table), and a weak detector is worse than none.
   double min_training_mcc = 0.7;
@@ -49,14 +55,17 @@ struct View {
 struct Attempt {
   int index = 0;  // 1, 2, ...
   saliency::Winner fixation;
-  stereo::SegmentResult segment;
+  stereo::SegmentResult segment;   // the chosen segmentation (the feature counts are the cluster's)
+  std::string segmentation;        // which: "features", "colour-10", "grabcut-disparity", ... ("" none)
+  std::vector<std::string> tried;  // every segmentation tried and what came of it, one line each
+  cv::Point2f shift;               // the right eye's mask is the left one moved by this
   bool learned = false;
   std::string reason;  // why not, when !learned
 };
 
 struct LearnedObject {  // also kept in Report::rejected when its training MCC is too low
-  int attempt = 0;   // index of the Attempt it came from
-  std::string name;  // object-01, object-02, ...
+  int attempt = 0;      // index of the Attempt it came from
+  std::string name;     // object-01, object-02, ...
   std::vector<cgpip::LabelledImage> training;  // left and right of each view used, at their own size
   std::vector<int> views;                      // the views they came from
   cgpip::Genome genome;
@@ -69,8 +78,8 @@ struct Report {
   std::vector<Attempt> attempts;
   std::vector<LearnedObject> objects;
   std::vector<LearnedObject> rejected;  // evolved, but under min_training_mcc
-  cv::Mat1f saliency;    // the map attention started from
-  std::string stopped;   // why the loop ended: "learned N objects", "nothing salient left", ...
+  cv::Mat1f saliency;                   // the map attention started from
+  std::string stopped;  // why the loop ended: "learned N objects", "nothing salient left", ...
 };
 
 // Called as the loop goes: "fixation 2 at (153, 98): segmented 41 matches, learning ...".

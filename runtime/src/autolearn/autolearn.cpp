@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "choose.hpp"
 #include "icv/saliency/maps.hpp"
 
 namespace icv::autolearn {
@@ -34,19 +35,24 @@ cv::Mat1b shift_mask(const cv::Mat1b& left_mask, float disparity) {
 namespace {
 
 void check(const View& view, const Options& o) {
-  if (view.left.empty() || view.right.empty()) throw cgpip::InputError("autolearn: an image of the stereo view is empty");
+  if (view.left.empty() || view.right.empty())
+    throw cgpip::InputError("autolearn: an image of the stereo view is empty");
   if (view.left.type() != CV_8UC3 || view.right.type() != CV_8UC3)
     throw cgpip::InputError("autolearn: the stereo view's images must be 8-bit colour");
   if (view.left.size() != view.right.size()) {
     throw cgpip::InputError("autolearn: the left image is " + std::to_string(view.left.cols) + "x" +
-                            std::to_string(view.left.rows) + " and the right " + std::to_string(view.right.cols) +
-                            "x" + std::to_string(view.right.rows) + ": a stereo pair must be of one size");
+                            std::to_string(view.left.rows) + " and the right " +
+                            std::to_string(view.right.cols) + "x" + std::to_string(view.right.rows) +
+                            ": a stereo pair must be of one size");
   }
   if (o.objects < 1) throw cgpip::InputError("--objects: at least 1");
   if (o.max_attempts < 0) throw cgpip::InputError("--max-attempts: not negative");
   if (o.max_side < 0) throw cgpip::InputError("--max-side: not negative");
   if (!(o.centre_prior >= 0 && o.centre_prior <= 1)) throw cgpip::InputError("--centre-prior: within 0..1");
-  if (!(o.min_training_mcc >= 0 && o.min_training_mcc <= 1)) throw cgpip::InputError("--min-mcc: within 0..1");
+  if (!(o.min_training_mcc >= 0 && o.min_training_mcc <= 1))
+    throw cgpip::InputError("--min-mcc: within 0..1");
+  if (o.segmentation != "auto" && o.segmentation != "features" && o.segmentation != "dense")
+    throw cgpip::InputError("--segmentation: auto, features or dense, not '" + o.segmentation + "'");
   cgpip::validate(o.evolve);
 }
 
@@ -66,25 +72,6 @@ std::string training_problem(const std::vector<cgpip::LabelledImage>& set) {
   if (object < 50) return "the rough mask has too few object pixels to train on";
   if (background < 50) return "the rough mask leaves too little background to train on";
   return "";
-}
-
-}  // namespace
-
-namespace {
-
-// Where the object fixated in views[0] is in another view: its 3D point re-projected when both
-// views have a pose, else the same pixel (a head that has not moved much).
-std::optional<cv::Point> fixation_in(const View& view, const saliency::Winner& w) {
-  cv::Point2d p = w.pixel;
-  if (w.point && view.pose) {
-    const Eigen::Vector3d in_camera = view.pose->root_from_camera.inverse() * *w.point;
-    const auto px = view.pose->camera.project(in_camera);
-    if (!px) return std::nullopt;
-    p = {px->x(), px->y()};
-  }
-  const cv::Point q(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
-  if (q.x < 0 || q.y < 0 || q.x >= view.left.cols || q.y >= view.left.rows) return std::nullopt;
-  return q;
 }
 
 }  // namespace
@@ -109,7 +96,8 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
   saliency::Attention attention(options.attention);
   const int max_attempts = options.max_attempts > 0 ? options.max_attempts : 3 * options.objects;
   const cv::Size size = view.left.size();
-  const double sx = static_cast<double>(map.cols) / size.width, sy = static_cast<double>(map.rows) / size.height;
+  const double sx = static_cast<double>(map.cols) / size.width,
+               sy = static_cast<double>(map.rows) / size.height;
 
   while (static_cast<int>(report.objects.size()) < options.objects) {
     if (interrupt && interrupt->load()) {
@@ -131,37 +119,63 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     const cv::Point fixation(std::clamp(static_cast<int>(std::lround(winner->pixel.x)), 0, size.width - 1),
                              std::clamp(static_cast<int>(std::lround(winner->pixel.y)), 0, size.height - 1));
     a.segment = stereo::segment_at(view.left, view.right, fixation, options.segment);
-    if (!a.segment.ok) {
-      a.reason = a.segment.reason;
+    Choice choice = choose(views, *winner, fixation, a.segment, options, a.tried);
+    if (choice.method.empty()) {
+      a.reason = choice.reason;
       say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.reason);
       report.attempts.push_back(std::move(a));
       continue;
     }
+    a.segmentation = choice.method;
+    if (choice.method != "features") {
+      describe(a.segment, choice.left, options.segment.margin);
+      a.shift = choice.shift;
+    } else {
+      a.shift = cv::Point2f(-a.segment.disparity, 0.0f);
+    }
     // The whole object is attended now, not just the disk around the fixation.
     const cv::Rect r = a.segment.rough;
     const cv::Rect cells(static_cast<int>(std::floor(r.x * sx)), static_cast<int>(std::floor(r.y * sy)),
-                         static_cast<int>(std::ceil(r.width * sx)) + 1, static_cast<int>(std::ceil(r.height * sy)) + 1);
+                         static_cast<int>(std::ceil(r.width * sx)) + 1,
+                         static_cast<int>(std::ceil(r.height * sy)) + 1);
     map(cells & cv::Rect(0, 0, map.cols, map.rows)) = 0.0f;
 
     LearnedObject object;
     object.attempt = a.index;
     object.name = cv::format("object-%02d", static_cast<int>(report.objects.size()) + 1);
     object.training.push_back({view.left.clone(), a.segment.training_mask.clone(), object.name + "/left"});
-    object.training.push_back({view.right.clone(), shift_mask(a.segment.training_mask, a.segment.disparity),
-                               object.name + "/right"});
+    object.training.push_back(
+        {view.right.clone(), shift_mask(a.segment.training_mask, a.shift), object.name + "/right"});
     object.views.push_back(0);
     for (std::size_t k = 1; k < views.size(); ++k) {
-      const auto at = fixation_in(views[k], *winner);
+      const std::string tag = object.name + "/view" + std::to_string(k);
+      if (choice.method != "features") {
+        const RegionCandidate& c = choice.in_views[k];
+        if (!c.usable() || c.eye_agreement < options.region.min_eye_agreement) {
+          say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + choice.method +
+              " does not segment it there (view left out)");
+          continue;
+        }
+        const cv::Mat1b mask = region_training_mask(c.left, options.segment.margin / 2);
+        object.training.push_back({views[k].left.clone(), mask, tag + "/left"});
+        object.training.push_back({views[k].right.clone(), shift_mask(mask, c.shift), tag + "/right"});
+        object.views.push_back(static_cast<int>(k));
+        continue;
+      }
+      cv::Mat1b hull(view.left.size(), uchar{0});
+      if (a.segment.hull.size() >= 3) cv::fillConvexPoly(hull, a.segment.hull, cv::Scalar(255));
+      const auto at = fixation_in(views[k], *winner, view, hull);
       if (!at) continue;
-      const stereo::SegmentResult seg = stereo::segment_at(views[k].left, views[k].right, *at, options.segment);
+      const stereo::SegmentResult seg =
+          stereo::segment_at(views[k].left, views[k].right, *at, options.segment);
       if (!seg.ok) {
         say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + seg.reason +
             " (view left out)");
         continue;
       }
-      const std::string tag = object.name + "/view" + std::to_string(k);
       object.training.push_back({views[k].left.clone(), seg.training_mask.clone(), tag + "/left"});
-      object.training.push_back({views[k].right.clone(), shift_mask(seg.training_mask, seg.disparity), tag + "/right"});
+      object.training.push_back(
+          {views[k].right.clone(), shift_mask(seg.training_mask, seg.disparity), tag + "/right"});
       object.views.push_back(static_cast<int>(k));
     }
     if (const std::string problem = training_problem(object.training); !problem.empty()) {
@@ -170,9 +184,9 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
       report.attempts.push_back(std::move(a));
       continue;
     }
-    say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " +
-        std::to_string(a.segment.cluster.size()) + " matches, object " + std::to_string(a.segment.object.width) + "x" +
-        std::to_string(a.segment.object.height) + " px, learning " + object.name);
+    say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.segmentation +
+        ", object " + std::to_string(a.segment.object.width) + "x" + std::to_string(a.segment.object.height) +
+        " px, learning " + object.name);
     std::vector<cgpip::LabelledImage> scaled;
     for (const auto& li : object.training) {
       scaled.push_back({cgpip::to_working_scale(li.image, options.max_side),
@@ -196,11 +210,13 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
       continue;
     }
     a.learned = true;
-    say(object.name + ": training MCC " + mcc + " after " + std::to_string(object.stats.evaluations) + " evaluations");
+    say(object.name + ": training MCC " + mcc + " after " + std::to_string(object.stats.evaluations) +
+        " evaluations");
     report.attempts.push_back(std::move(a));
     report.objects.push_back(std::move(object));
   }
-  if (report.stopped.empty()) report.stopped = "learned " + std::to_string(report.objects.size()) + " objects";
+  if (report.stopped.empty())
+    report.stopped = "learned " + std::to_string(report.objects.size()) + " objects";
   return report;
 }
 

@@ -1,0 +1,151 @@
+#include "choose.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace icv::autolearn {
+
+std::optional<cv::Point> fixation_in(const View& view, const saliency::Winner& w, const View& first,
+                                     const cv::Mat1b& object) {
+  cv::Point2d p = w.pixel;
+  if (!(w.point && view.pose)) {
+    // No pose: the object found again by its looks, near where it was (the head moves little).
+    const cv::Point at(static_cast<int>(std::lround(w.pixel.x)), static_cast<int>(std::lround(w.pixel.y)));
+    return find_again(first.left, object, at, view.left, view.left.cols / 5);
+  }
+  {
+    const Eigen::Vector3d in_camera = view.pose->root_from_camera.inverse() * *w.point;
+    const auto px = view.pose->camera.project(in_camera);
+    if (!px) return std::nullopt;
+    p = {px->x(), px->y()};
+  }
+  const cv::Point q(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+  if (q.x < 0 || q.y < 0 || q.x >= view.left.cols || q.y >= view.left.rows) return std::nullopt;
+  return q;
+}
+
+void describe(stereo::SegmentResult& segment, const cv::Mat1b& mask, int margin) {
+  const cv::Rect image(0, 0, mask.cols, mask.rows);
+  std::vector<cv::Point> points;
+  cv::findNonZero(mask, points);
+  segment.ok = true;
+  segment.failure = stereo::SegmentFailure::none;
+  segment.reason.clear();
+  segment.object = cv::boundingRect(points) & image;
+  const cv::Rect o = segment.object;
+  segment.rough = cv::Rect(o.x - margin, o.y - margin, o.width + 2 * margin, o.height + 2 * margin) & image;
+  segment.hull.clear();
+  cv::convexHull(points, segment.hull);
+  segment.training_mask = region_training_mask(mask, margin / 2);
+}
+
+namespace {
+
+std::string fixed(double v) { return cv::format("%.2f", v); }
+
+// How well a candidate of views[0] holds in the other views: its eyes' agreement there times the
+// ratio of its areas (the head moves a little between views, the object does not change size much).
+double view_agreement(const RegionCandidate& first, const RegionCandidate& other) {
+  if (!other.usable() || first.area <= 0) return 0.0;
+  return other.eye_agreement * std::min(first.area, other.area) / std::max(first.area, other.area);
+}
+
+}  // namespace
+
+Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv::Point fixation,
+              const stereo::SegmentResult& features, const Options& options,
+              std::vector<std::string>& tried) {
+  Choice choice;
+  const View& view = views.front();
+  tried.push_back("features: " + (features.ok
+                                      ? std::to_string(features.cluster.size()) + " matches, object " +
+                                            std::to_string(features.object.width) + "x" +
+                                            std::to_string(features.object.height) + " px"
+                                      : features.reason));
+  if (options.segmentation == "features") {
+    if (features.ok) {
+      choice.method = "features";
+    } else {
+      choice.reason = features.reason;
+    }
+    return choice;
+  }
+  const RegionOptions& ro = options.region;
+  std::vector<RegionCandidate> candidates = region_candidates(view.left, view.right, fixation, ro);
+  double best_score = 0;
+  std::string background, best_weak;
+  double best_weak_agreement = -1;
+  int backgrounds = 0, weak = 0;
+  for (auto& c : candidates) {
+    if (!c.background.empty()) {
+      tried.push_back(c.method + ": " + c.background);
+      if (background.empty()) background = c.background;
+      ++backgrounds;
+      continue;
+    }
+    if (c.eye_agreement < ro.min_eye_agreement) {
+      tried.push_back(c.method + ": the eyes agree " + fixed(c.eye_agreement) + " only");
+      ++weak;
+      if (c.eye_agreement > best_weak_agreement) {
+        best_weak_agreement = c.eye_agreement;
+        best_weak = c.method;
+      }
+      continue;
+    }
+    std::vector<RegionCandidate> in_views{c};
+    double views_sum = 0;
+    for (std::size_t k = 1; k < views.size(); ++k) {
+      const auto at = fixation_in(views[k], winner, view, c.left);
+      in_views.push_back(at ? region_candidate(views[k].left, views[k].right, *at, c.method, ro)
+                            : RegionCandidate{});
+      views_sum += view_agreement(c, in_views.back());
+    }
+    const double views_mean = views.size() > 1 ? views_sum / static_cast<double>(views.size() - 1) : 1.0;
+    const double score = c.eye_agreement * (0.5 + 0.5 * views_mean);
+    tried.push_back(c.method + ": eyes agree " + fixed(c.eye_agreement) + ", views " + fixed(views_mean) +
+                    ", depth step " + fixed(c.depth_step) + ", score " + fixed(score));
+    if (score > best_score) {
+      best_score = score;
+      choice.method = c.method;
+      choice.left = c.left;
+      choice.shift = c.shift;
+      choice.in_views = std::move(in_views);
+    }
+  }
+  if (options.segmentation == "auto" && features.ok) {
+    // A dense region that covers little of the feature cluster's hull is a fragment of a textured
+    // object (one patch of its print): the cluster outlines that object better.
+    cv::Mat1b hull(view.left.size(), uchar{0});
+    if (features.hull.size() >= 3) cv::fillConvexPoly(hull, features.hull, cv::Scalar(255));
+    const double hull_area = cv::countNonZero(hull);
+    const double covered =
+        choice.left.empty() || hull_area <= 0 ? 0.0 : cv::countNonZero(hull & choice.left) / hull_area;
+    if (!choice.method.empty())
+      tried.push_back(choice.method + ": covers " + fixed(covered) + " of the feature cluster's hull");
+    if (covered < ro.min_hull_cover) {
+      choice = Choice{};
+      if (const std::string why = background_of(view.left, hull, ro); !why.empty()) {
+        tried.push_back("features: " + why);
+        choice.reason = "skipped: " + why + " (the feature cluster)";
+      } else {
+        choice.method = "features";
+      }
+      return choice;
+    }
+  }
+  if (choice.method.empty()) {
+    if (backgrounds > 0 && backgrounds >= weak) {
+      choice.reason = "skipped: " + background;
+    } else if (!best_weak.empty()) {
+      choice.reason = "no segmentation agrees across the eyes (best: " + best_weak + ", " +
+                      fixed(best_weak_agreement) + "; " + fixed(ro.min_eye_agreement) + " needed)";
+    } else {
+      choice.reason = "no segmentation at the fixation";
+    }
+    if (!features.ok && options.segmentation == "auto") choice.reason += "; features: " + features.reason;
+  }
+  return choice;
+}
+
+}  // namespace icv::autolearn
