@@ -62,6 +62,54 @@ TEST(IcvAutolearn, LearnsDetectorsWithoutAHumanThatFindTheirObjectsInOtherFrames
   std::cout << icv_autolearn_score::to_json(scores).dump(1) << "\n";
 }
 
+// Issue 20: a random scene of the simulator (seed 101: plain balls, a striped ball, a noise-textured
+// cylinder), where the stereo features alone segmented nothing. The first fixation's object is
+// segmented densely, in both views, and its detector finds it in the frames it did not learn from.
+TEST(IcvAutolearn, LearnsAPlainObjectOfARandomSceneAndTheSameSeedGivesTheSameDetector) {
+  TempDir dir;
+  const auto sim = run_tool(
+      "icv-sim",
+      "--objects 5 --frames 14 --seed 101 --image-size 640x480 --out " + q(dir / "sim") + " --quiet", dir);
+  ASSERT_EQ(sim.status, 0) << sim.err;
+  const std::string args = "--left datadumper:" + q(dir / "sim/left") +
+                           " --right datadumper:" + q(dir / "sim/right") +
+                           " --frames 0,10 --objects 1 --max-evals 3000 --seed 1 --json --quiet";
+  const auto r = run_tool("icv-autolearn", args + " --out " + q(dir / "learned"), dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  ASSERT_EQ(summary["objects"].size(), 1u) << r.out;
+  const auto& object = summary["objects"][0];
+  EXPECT_NE(object["segmentation"].get<std::string>(), "features");
+  EXPECT_EQ(object["views"].size(), 2u) << "found again and segmented in the second view";
+  const auto& attempt = summary["attempts"][object["attempt"].get<int>() - 1];
+  EXPECT_GE(attempt["tried"].size(), 4u) << "the feature cluster and the dense candidates";
+  std::vector<int> frames;
+  for (int f = 0; f <= 13; ++f) frames.push_back(f);
+  const auto scores = icv_autolearn_score::score(dir.path() / "sim", dir.path() / "learned", frames);
+  ASSERT_EQ(scores.size(), 1u);
+  EXPECT_GT(scores[0].coverage, 0.95) << scores[0].truth;
+  // The rough mask's object is the object, not a part of it.
+  const cv::Mat train =
+      cv::imread((dir.path() / "learned/object-01/train/left-mask.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat truth = cv::imread(
+      (dir.path() / "sim/masks" / scores[0].truth / "left/00000000.png").string(), cv::IMREAD_GRAYSCALE);
+  const double object_px = cv::countNonZero(train == 255),
+               on = cv::countNonZero((train == 255) & (truth > 127));
+  const double truth_px = cv::countNonZero(truth > 127);
+  EXPECT_GT(on / truth_px, 0.6) << "of " << scores[0].truth << "'s pixels are called object";
+  EXPECT_GT(cv::countNonZero(train == 128), 0) << "a don't-care border";
+  EXPECT_GT(object_px, 0);
+  EXPECT_GT(scores[0].test_mcc, 0.7) << scores[0].truth << " on 12 other frames";
+  // Deterministic for a seed.
+  const auto again = run_tool("icv-autolearn", args + " --out " + q(dir / "again"), dir);
+  ASSERT_EQ(again.status, 0) << again.err;
+  const auto a = cgpip::read_json_file(dir.path() / "learned/object-01/genome.json", "genome");
+  const auto b = cgpip::read_json_file(dir.path() / "again/object-01/genome.json", "genome");
+  EXPECT_EQ(a["nodes"], b["nodes"]);
+  EXPECT_EQ(a["output"], b["output"]);
+  EXPECT_EQ(nlohmann::json::parse(again.out)["attempts"], summary["attempts"]);
+}
+
 TEST(IcvAutolearn, AnEmptySceneLearnsNothingAndSaysWhy) {
   TempDir dir;
   for (const char* eye : {"left", "right"}) {
@@ -97,6 +145,7 @@ TEST(IcvAutolearn, BadInputIsOneLineAndExitStatus2WithNothingWritten) {
       {sim + " --out " + q(dir / "full"), "not an empty folder"},
       {sim + " --out " + q(dir / "o") + " --frames 0,5", "--frames 5"},
       {sim + " --out " + q(dir / "o") + " --objects 0", "--objects"},
+      {sim + " --out " + q(dir / "o") + " --segmentation regions", "--segmentation"},
       {"--left datadumper:" + q(dir / "nosuch") + " --right datadumper:" + q(dir / "sim/right") + " --out " +
            q(dir / "o"),
        "nosuch"},

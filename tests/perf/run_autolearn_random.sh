@@ -19,7 +19,7 @@ one() {
   s=$1
   d="$out/seed-$s"
   rm -rf "$d" && mkdir -p "$d"
-  "$bin/icv-sim" --objects 5 --frames 30 --seed "$s" --image-size 640x480 --threads 1 --out "$d/sim" --quiet
+  "$bin/icv-sim" --objects 5 --frames 30 --seed "$s" --image-size 640x480 --threads 1 --out "$d/sim" --quiet >"$d/sim.log"
   # shellcheck disable=SC2086
   "$bin/icv-autolearn" --left "datadumper:$d/sim/left" --right "datadumper:$d/sim/right" --frames 0,10 \
     --objects 3 --max-evals 8000 --seed 1 --threads 1 --out "$d/learned" --quiet $AUTOLEARN_ARGS

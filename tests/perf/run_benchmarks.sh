@@ -18,6 +18,10 @@ echo "== YARP client: 640x480 rgb at 30 frames/s over loopback (latency, allocat
 echo "== icv-sim: rendering speed, and localisation on simulated streams (needs no ../shared)"
 tests/perf/run_sim_bench.sh "$build" "$out/sim"
 
+echo "== icv-autolearn: the scripted table scene, then 20 random icv-sim scenes (seeds 200-219; ~12 min on 2 cores)"
+tests/perf/run_autolearn_bench.sh "$build" "$out"
+tests/perf/run_autolearn_random.sh "$build" "$out/autolearn-random" 200 20 | tee "$out/autolearn-random.md"
+
 echo "== saliency: Itti-Koch per frame (320x240 and 640x480, one core and both), spectral residual, a WTA step"
 "$bin/bench_saliency" --benchmark_min_time=0.5 --benchmark_out="$out/saliency-speed.json" --benchmark_out_format=json
 

@@ -104,7 +104,7 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
     const double views_mean = views.size() > 1 ? views_sum / static_cast<double>(views.size() - 1) : 1.0;
     const double score = c.eye_agreement * (0.5 + 0.5 * views_mean);
     tried.push_back(c.method + ": eyes agree " + fixed(c.eye_agreement) + ", views " + fixed(views_mean) +
-                    ", depth step " + fixed(c.depth_step) + ", score " + fixed(score));
+                    ", score " + fixed(score));
     if (score > best_score) {
       best_score = score;
       choice.method = c.method;
@@ -112,6 +112,24 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
       choice.shift = c.shift;
       choice.in_views = std::move(in_views);
     }
+  }
+  // The fixation's colour floods most of the image or its sides: the fixation is on the table or the
+  // wall, and a feature cluster there is the grain of the wood.
+  int colour = 0, surface = 0;
+  for (const auto& c : candidates) {
+    if (c.method.rfind("colour-", 0) != 0) continue;
+    ++colour;
+    if (c.surface) ++surface;
+  }
+  if (colour > 0 && 2 * surface > colour) {
+    choice = Choice{};
+    for (const auto& c : candidates)
+      if (c.surface) {
+        choice.reason = "skipped: " + c.background + " (" + std::to_string(surface) + " of " +
+                        std::to_string(colour) + " colour regions)";
+        break;
+      }
+    return choice;
   }
   if (options.segmentation == "auto" && features.ok) {
     // A dense region that covers little of the feature cluster's hull is a fragment of a textured
@@ -123,7 +141,7 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
         choice.left.empty() || hull_area <= 0 ? 0.0 : cv::countNonZero(hull & choice.left) / hull_area;
     if (!choice.method.empty())
       tried.push_back(choice.method + ": covers " + fixed(covered) + " of the feature cluster's hull");
-    if (covered < ro.min_hull_cover) {
+    if (covered < ro.min_hull_cover && !(best_score >= ro.strong_score && covered >= 0.5)) {
       choice = Choice{};
       if (const std::string why = background_of(view.left, hull, ro); !why.empty()) {
         tried.push_back("features: " + why);

@@ -196,34 +196,6 @@ std::string background_reason(const Eye& eye, const cv::Mat1b& m, const RegionOp
   return "";
 }
 
-// The median over the columns of the region of the disparity 2-5 px inside its top edge minus that
-// 5-10 px above it: an object standing on the table is nearer than what lies behind its top edge; a
-// patch of table or a shadow continues the surface around it. 0 when too few columns have both.
-double depth_step(const cv::Mat1f& disparity, const cv::Mat1b& m) {
-  std::vector<float> steps;
-  for (int x = 0; x < m.cols; ++x) {
-    int top = -1;
-    for (int y = 0; y < m.rows; ++y)
-      if (m(y, x)) {
-        top = y;
-        break;
-      }
-    if (top < 10) continue;
-    std::vector<float> in, out;
-    for (int y = top + 2; y <= std::min(m.rows - 1, top + 5); ++y)
-      if (m(y, x) && stereo::known(disparity(y, x))) in.push_back(disparity(y, x));
-    for (int y = top - 10; y <= top - 5; ++y)
-      if (!m(y, x) && stereo::known(disparity(y, x))) out.push_back(disparity(y, x));
-    if (in.empty() || out.empty()) continue;
-    std::nth_element(in.begin(), in.begin() + static_cast<long>(in.size() / 2), in.end());
-    std::nth_element(out.begin(), out.begin() + static_cast<long>(out.size() / 2), out.end());
-    steps.push_back(in[in.size() / 2] - out[out.size() / 2]);
-  }
-  if (steps.size() < 3) return 0.0;
-  std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
-  return steps[steps.size() / 2];
-}
-
 struct Pair {
   Eye left, right;
   cv::Mat1f disparity;  // computed when a method needs it
@@ -285,7 +257,7 @@ RegionCandidate make(Pair& p, cv::Point fixation, const std::string& method, con
   c.method = method;
   c.area = static_cast<double>(cv::countNonZero(l)) / static_cast<double>(l.total());
   c.background = background_reason(p.left, l, o);
-  c.depth_step = depth_step(disparity_of(p, o), l);
+  c.surface = c.background.find("the table or the wall") != std::string::npos;
   cv::Point2f shift;
   cv::Mat1b r;
   if (c.background.empty() && match_shift(p.left, p.right, l, o, shift)) {

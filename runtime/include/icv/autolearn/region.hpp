@@ -11,8 +11,8 @@
 //
 // A candidate's eye agreement is the IoU of the left mask moved by the match with the right one;
 // across views, the area it has in each view. Regions that are the table, the wall or a shadow
-// (too large, running along the image's borders, or darker than a surround of the same hue with no
-// step in depth) are recognised and named, never chosen.
+// (too large, running along the image's sides, or of their surround's hue and not brighter) are
+// recognised and named, never chosen.
 //
 // All pixels are those of the images given; the work is done at `working_width`.
 #pragma once
@@ -36,7 +36,9 @@ struct RegionOptions {
   bool grabcut = true;
   // With segmentation "auto", a dense region must cover this much of the feature cluster's hull
   // (when there is one) to be chosen over it: less is a part of a textured object.
+  // A region whose score (eye agreement x views) reaches strong_score needs to cover only half.
   double min_hull_cover = 0.8;
+  double strong_score = 0.85;
 };
 
 // One candidate segmentation of one view.
@@ -47,8 +49,8 @@ struct RegionCandidate {
   cv::Point2f shift;         // right = left + shift (x: minus the disparity), input pixels
   double eye_agreement = 0;  // IoU(left moved by shift, right)
   double area = 0;           // share of the image
-  double depth_step = 0;     // disparity just inside its top edge minus just above it (working px)
   std::string background;    // why it is the table, the wall or a shadow; "" when it is not
+  bool surface = false;      // too large or along the image's sides: the table or the wall
   bool usable() const { return background.empty() && eye_agreement > 0; }
 };
 
