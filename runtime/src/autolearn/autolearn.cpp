@@ -1,5 +1,6 @@
 #include "icv/autolearn.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -151,7 +152,9 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
       const std::string tag = object.name + "/view" + std::to_string(k);
       if (choice.method != "features") {
         const RegionCandidate& c = choice.in_views[k];
-        if (!c.usable() || c.eye_agreement < options.region.min_eye_agreement) {
+        const RegionCandidate& first = choice.in_views[0];
+        const double ratio = std::min(c.area, first.area) / std::max({c.area, first.area, 1e-9});
+        if (!c.usable() || c.eye_agreement < options.region.min_eye_agreement || ratio < 0.5) {
           say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + choice.method +
               " does not segment it there (view left out)");
           continue;

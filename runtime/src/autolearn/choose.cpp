@@ -12,7 +12,7 @@ std::optional<cv::Point> fixation_in(const View& view, const saliency::Winner& w
   if (!(w.point && view.pose)) {
     // No pose: the object found again by its looks, near where it was (the head moves little).
     const cv::Point at(static_cast<int>(std::lround(w.pixel.x)), static_cast<int>(std::lround(w.pixel.y)));
-    return find_again(first.left, object, at, view.left, view.left.cols / 5);
+    return find_again(first.left, object, at, view.left, view.left.cols / 4, 0.5);
   }
   {
     const Eigen::Vector3d in_camera = view.pose->root_from_camera.inverse() * *w.point;

@@ -119,27 +119,40 @@ cv::Mat1b disparity_region(const cv::Mat1f& disparity, cv::Point p, double tol) 
   return clean(m, p);
 }
 
+// grabCut in the seed's box grown by a quarter; while the object found reaches that box's edge
+// (the seed was a patch of a larger object), again in the result's box grown (3 rounds at most).
 cv::Mat1b grabcut_region(const Eye& eye, const cv::Mat1b& seed, cv::Point p) {
   if (seed.empty() || cv::countNonZero(seed) == 0) return {};
-  const cv::Rect b = cv::boundingRect(seed);
-  const int gx = std::max(8, b.width / 4), gy = std::max(8, b.height / 4);
   const cv::Rect image(0, 0, eye.bgr.cols, eye.bgr.rows);
-  const cv::Rect rect = cv::Rect(b.x - gx, b.y - gy, b.width + 2 * gx, b.height + 2 * gy) & image;
-  if (rect.area() >= image.area() * 9 / 10) return {};
-  cv::Mat1b gc(eye.bgr.size(), static_cast<uchar>(cv::GC_BGD));
-  gc(rect).setTo(cv::GC_PR_BGD);
-  gc.setTo(cv::GC_PR_FGD, seed);
-  gc(cv::Rect(p.x - 2, p.y - 2, 5, 5) & image).setTo(cv::GC_FGD);
-  cv::Mat bgd, fgd;
-  // grabCut's colour models start from k-means on cv::theRNG(): seeded here, so that the same
-  // images give the same mask (the thread's generator is left as it was).
-  const cv::RNG saved = cv::theRNG();
-  cv::theRNG() = cv::RNG(0x1c5e9d);
-  cv::grabCut(eye.bgr, gc, rect, bgd, fgd, 3, cv::GC_INIT_WITH_MASK);
-  cv::theRNG() = saved;
-  cv::Mat1b fg;
-  cv::bitwise_or(gc == cv::GC_FGD, gc == cv::GC_PR_FGD, fg);
-  return clean(fg, p);
+  cv::Mat1b current = seed, out;
+  for (int round = 0; round < 3; ++round) {
+    const cv::Rect b = cv::boundingRect(current);
+    const int gx = std::max(8, b.width / 4), gy = std::max(8, b.height / 4);
+    const cv::Rect rect = cv::Rect(b.x - gx, b.y - gy, b.width + 2 * gx, b.height + 2 * gy) & image;
+    if (rect.area() >= image.area() * 9 / 10) break;
+    cv::Mat1b gc(eye.bgr.size(), static_cast<uchar>(cv::GC_BGD));
+    gc(rect).setTo(cv::GC_PR_BGD);
+    gc.setTo(cv::GC_PR_FGD, current);
+    gc(cv::Rect(p.x - 2, p.y - 2, 5, 5) & image).setTo(cv::GC_FGD);
+    cv::Mat bgd, fgd;
+    // grabCut's colour models start from k-means on cv::theRNG(): seeded here, so that the same
+    // images give the same mask (the thread's generator is left as it was).
+    const cv::RNG saved = cv::theRNG();
+    cv::theRNG() = cv::RNG(0x1c5e9d);
+    cv::grabCut(eye.bgr, gc, rect, bgd, fgd, 3, cv::GC_INIT_WITH_MASK);
+    cv::theRNG() = saved;
+    cv::Mat1b fg;
+    cv::bitwise_or(gc == cv::GC_FGD, gc == cv::GC_PR_FGD, fg);
+    out = clean(fg, p);
+    if (out.empty()) break;
+    const cv::Rect r = cv::boundingRect(out);
+    const bool reaches = (r.x <= rect.x + 1 && rect.x > 0) || (r.y <= rect.y + 1 && rect.y > 0) ||
+                         (r.br().x >= rect.br().x - 1 && rect.br().x < image.width) ||
+                         (r.br().y >= rect.br().y - 1 && rect.br().y < image.height);
+    if (!reaches) break;
+    current = out;
+  }
+  return out;
 }
 
 // Where the left region is in the right eye: a masked template match (the region and a 3 px rim of
