@@ -62,10 +62,10 @@ TEST(IcvAutolearn, LearnsDetectorsWithoutAHumanThatFindTheirObjectsInOtherFrames
   std::cout << icv_autolearn_score::to_json(scores).dump(1) << "\n";
 }
 
-// Issue 20: a random scene of the simulator (seed 101: plain balls, a striped ball, a noise-textured
-// cylinder), where the stereo features alone segmented nothing. The first fixation's object is
-// segmented densely, in both views, and its detector finds it in the frames it did not learn from.
-TEST(IcvAutolearn, LearnsAPlainObjectOfARandomSceneAndTheSameSeedGivesTheSameDetector) {
+// Issue 20: a random scene of the simulator (seed 101: three plain balls, a striped ball, a
+// noise-textured cylinder), where the stereo features alone segmented nothing. The plain objects
+// are segmented densely, in both views, and their detectors find them in the frames not learnt from.
+TEST(IcvAutolearn, LearnsPlainObjectsOfARandomSceneAndTheSameSeedGivesTheSameDetector) {
   TempDir dir;
   const auto sim = run_tool(
       "icv-sim",
@@ -73,41 +73,49 @@ TEST(IcvAutolearn, LearnsAPlainObjectOfARandomSceneAndTheSameSeedGivesTheSameDet
   ASSERT_EQ(sim.status, 0) << sim.err;
   const std::string args = "--left datadumper:" + q(dir / "sim/left") +
                            " --right datadumper:" + q(dir / "sim/right") +
-                           " --frames 0,10 --objects 1 --max-evals 3000 --seed 1 --json --quiet";
-  const auto r = run_tool("icv-autolearn", args + " --out " + q(dir / "learned"), dir);
+                           " --frames 0,10 --max-evals 3000 --seed 1 --json --quiet";
+  const auto r = run_tool("icv-autolearn", args + " --objects 3 --out " + q(dir / "learned"), dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto summary = nlohmann::json::parse(r.out);
-  ASSERT_EQ(summary["objects"].size(), 1u) << r.out;
-  const auto& object = summary["objects"][0];
-  EXPECT_NE(object["segmentation"].get<std::string>(), "features");
-  EXPECT_EQ(object["views"].size(), 2u) << "found again and segmented in the second view";
-  const auto& attempt = summary["attempts"][object["attempt"].get<int>() - 1];
-  EXPECT_GE(attempt["tried"].size(), 4u) << "the feature cluster and the dense candidates";
+  ASSERT_EQ(summary["objects"].size(), 3u) << r.out;
+  for (const auto& a : summary["attempts"])
+    EXPECT_GE(a["tried"].size(), 4u) << "the cluster and dense candidates";
   std::vector<int> frames;
   for (int f = 0; f <= 13; ++f) frames.push_back(f);
   const auto scores = icv_autolearn_score::score(dir.path() / "sim", dir.path() / "learned", frames);
-  ASSERT_EQ(scores.size(), 1u);
-  EXPECT_GT(scores[0].coverage, 0.95) << scores[0].truth;
-  // The rough mask's object is the object, not a part of it.
-  const cv::Mat train =
-      cv::imread((dir.path() / "learned/object-01/train/left-mask.png").string(), cv::IMREAD_GRAYSCALE);
-  const cv::Mat truth = cv::imread(
-      (dir.path() / "sim/masks" / scores[0].truth / "left/00000000.png").string(), cv::IMREAD_GRAYSCALE);
-  const double object_px = cv::countNonZero(train == 255),
-               on = cv::countNonZero((train == 255) & (truth > 127));
-  const double truth_px = cv::countNonZero(truth > 127);
-  EXPECT_GT(on / truth_px, 0.6) << "of " << scores[0].truth << "'s pixels are called object";
-  EXPECT_GT(cv::countNonZero(train == 128), 0) << "a don't-care border";
-  EXPECT_GT(object_px, 0);
-  EXPECT_GT(scores[0].test_mcc, 0.7) << scores[0].truth << " on 12 other frames";
-  // Deterministic for a seed.
-  const auto again = run_tool("icv-autolearn", args + " --out " + q(dir / "again"), dir);
+  const auto scene = cgpip::read_json_file(dir.path() / "sim/scene.json", "scene");
+  int plain = 0;
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    const auto& s = scores[i];
+    EXPECT_GT(s.coverage, 0.95) << s.learned << " lies on " << s.truth;
+    std::string texture;
+    for (const auto& o : scene["objects"])
+      if (o["name"] == s.truth) texture = o.value("texture", "");
+    if (texture != "plain") continue;
+    ++plain;
+    const auto& object = summary["objects"][i];
+    EXPECT_NE(object["segmentation"].get<std::string>(), "features") << s.truth;
+    EXPECT_EQ(object["views"].size(), 2u) << s.truth << ": found again and segmented in the second view";
+    // The rough mask's object is the object, not a part of it, with a don't-care border.
+    const fs::path learned = dir.path() / "learned" / s.learned / "train/left-mask.png";
+    const cv::Mat train = cv::imread(learned.string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat truth =
+        cv::imread((dir.path() / "sim/masks" / s.truth / "left/00000000.png").string(), cv::IMREAD_GRAYSCALE);
+    const double on = cv::countNonZero((train == 255) & (truth > 127)),
+                 truth_px = cv::countNonZero(truth > 127);
+    EXPECT_GT(on / truth_px, 0.6) << "of " << s.truth << "'s pixels are called object";
+    EXPECT_GT(cv::countNonZero(train == 128), 0) << "a don't-care border";
+    EXPECT_GT(s.test_mcc, 0.7) << s.truth << " on 12 other frames";
+  }
+  EXPECT_GE(plain, 2) << "plain objects learnt";
+  // Deterministic for a seed: the first fixation again, alone, gives the same detector.
+  const auto again = run_tool("icv-autolearn", args + " --objects 1 --out " + q(dir / "again"), dir);
   ASSERT_EQ(again.status, 0) << again.err;
   const auto a = cgpip::read_json_file(dir.path() / "learned/object-01/genome.json", "genome");
   const auto b = cgpip::read_json_file(dir.path() / "again/object-01/genome.json", "genome");
   EXPECT_EQ(a["nodes"], b["nodes"]);
   EXPECT_EQ(a["output"], b["output"]);
-  EXPECT_EQ(nlohmann::json::parse(again.out)["attempts"], summary["attempts"]);
+  EXPECT_EQ(nlohmann::json::parse(again.out)["attempts"][0], summary["attempts"][0]);
 }
 
 TEST(IcvAutolearn, AnEmptySceneLearnsNothingAndSaysWhy) {
