@@ -1,5 +1,6 @@
 // icv-autolearn: learns one detector per object of a scene without a human mask: saliency picks a
-// point, stereo features segment the object there, CGP-IP learns from that rough segmentation,
+// point, the object there is segmented (stereo features or a dense region, whichever agrees across
+// the eyes and views), CGP-IP learns from that rough segmentation,
 // inhibition of return moves on to the next object (runtime/include/icv/autolearn.hpp).
 #include <tbb/global_control.h>
 
@@ -81,7 +82,8 @@ void add_flags(CLI::App& app, Flags& f) {
                  "the eyes and views, else the stereo-feature cluster), features, dense")
       ->check(CLI::IsMember({"auto", "features", "dense"}))
       ->capture_default_str();
-  app.add_option("--margin", o.segment.margin, "Pixels around the object left as don't care")
+  app.add_option("--margin", o.segment.margin,
+                 "Pixels around the object left as don't care (half of it around a dense region)")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
   app.add_option("--min-matches", o.segment.min_cluster_matches, "Fewest stereo matches an object needs")
@@ -350,8 +352,8 @@ int run(const Flags& f) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "Learn one detector per object of a scene, without a human mask: saliency, stereo segmentation, "
-      "CGP-IP."};
+      "Learn one detector per object of a scene, without a human mask: saliency, segmentation at the "
+      "fixation (stereo features, colour regions, grabCut on disparity), CGP-IP."};
   Flags flags;
   add_flags(app, flags);
   return icv_tools::run_tool("icv-autolearn", app, argc, argv, [&] { return run(flags); });

@@ -1,12 +1,13 @@
 // Autonomous learning, as in the publications' experiment: saliency picks the most interesting
-// point of the scene, stereo features segment the object there roughly, that rough segmentation
-// becomes the training set of CGP-IP, and inhibition of return moves attention on to the next
-// object, so that one detector is learnt per object without a human mask.
+// point of the scene, the object there is segmented roughly (stereo features, or a dense colour or
+// disparity region: icv/autolearn/region.hpp, whichever agrees across the eyes and views), that
+// rough segmentation becomes the training set of CGP-IP, and inhibition of return moves attention
+// on to the next object, so that one detector is learnt per object without a human mask.
 //
 // The training set of an object is its stereo view: the left image with the rough mask
 // (stereo::SegmentResult::training_mask: 255 object, 128 don't care, 0 background) and the right
-// image with the same mask moved by the cluster's disparity. Everything is deterministic for a
-// seed; the evolution's result does not depend on the thread count.
+// image with the same mask moved by the disparity (Attempt::shift). Everything is deterministic
+// for a seed; the evolution's result does not depend on the thread count.
 #pragma once
 
 #include <cgpip/dataset.hpp>
