@@ -40,7 +40,9 @@ ShapeStep shape_band(const std::vector<double>& object_shares);
 // Throws InputError naming `origin` when the band is not 0 <= min_share <= max_share <= 1.
 void validate(const ShapeStep& shape, const std::string& origin);
 
-// The mask with only the blobs inside the band (255), the rest 0. The emitted code calls it too
+// The mask with only the blobs inside the band (255), the rest 0: empty when no blob is of the
+// object's size ("not found" rather than a distractor; measured better than keeping the mask then,
+// docs/benchmarks.md). The emitted code calls it too
 // (icImage::keepBlobs), so the interpreter and the generated C++ give the same masks.
 cv::Mat keep_blobs(const cv::Mat& mask8, const ShapeStep& shape);
 
