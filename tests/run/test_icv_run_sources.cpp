@@ -148,7 +148,10 @@ TEST(IcvRunSources, ACommitteeGenomeGivesCgpipApplysMasks) {
   const fs::path committee =
       evolved_genome("demo-committee", "--dataset " + q((data / "manifest.json").string()) +
                                            " --max-evals 3000 --seed 2 --committee 3");
-  ASSERT_EQ(nlohmann::json::parse(icv_test::slurp(committee))["version"], 2);
+  // A committee (version 2, or 3 when the search also kept a shape step: icv-run applies both).
+  const auto doc = nlohmann::json::parse(icv_test::slurp(committee));
+  ASSERT_TRUE(doc.contains("committee")) << doc.dump();
+  ASSERT_EQ(doc["version"], doc.contains("shape") ? 3 : 2);
   TempDir dir;
   const auto r =
       run_tool("icv-run",
