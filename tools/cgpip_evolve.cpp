@@ -86,8 +86,9 @@ class ProgressLine {
 // Below this held-out MCC the closing summary warns that the filter is unlikely to generalise.
 constexpr double kPoorEstimate = 0.5;
 
-nlohmann::json generalisation_json(const cgpip::CommitteeEvolution& evolution) {
-  const auto e = evolution.estimate();
+nlohmann::json generalisation_json(const cgpip::CommitteeEvolution& evolution,
+                                   const cgpip::LoadedGenome& result) {
+  const auto e = evolution.estimate(result);
   if (!e.available) return {{"method", "none"}};
   return {
       {"method", "held-out tiles"}, {"heldout_mcc", e.heldout_mcc}, {"poor", e.heldout_mcc < kPoorEstimate}};
@@ -244,7 +245,7 @@ int main(int argc, char** argv) {
     const cgpip::LoadedGenome result = evolution.result(training.max_side);
     const cgpip::Evaluation& best = evolution.first().best_evaluation();
     const cgpip::EvolveStats stats = evolution.stats();
-    const nlohmann::json estimate = generalisation_json(evolution);
+    const nlohmann::json estimate = generalisation_json(evolution, result);
     nlohmann::json extra = {{"training", training.describe(images)},
                             {"search",
                              {{"nodes", config.nodes},

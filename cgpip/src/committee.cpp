@@ -135,22 +135,17 @@ bool choose_shape(LoadedGenome& filter, const TrainingSet& set) {
 
 LoadedGenome CommitteeEvolution::result(int max_side) const {
   LoadedGenome out = members_filter(max_side);
-  if (out.is_committee()) {
-    const DecodedFilter filter(out);
-    Counts counts;
-    for (std::size_t i = 0; i < set_.inputs.size(); ++i)
-      counts += count_binary(filter.run(set_.inputs[i]), set_.masks[i]);
-    out.committee_mcc = mcc(counts);
-  }
+  if (out.is_committee()) out.committee_mcc = mcc(count_filter(out, set_));
   if (committee_.shape == ShapeMode::kAuto) choose_shape(out, set_);
   return out;
 }
 
-CommitteeEvolution::Estimate CommitteeEvolution::estimate() const {
+CommitteeEvolution::Estimate CommitteeEvolution::estimate() const { return estimate(result(0)); }
+
+CommitteeEvolution::Estimate CommitteeEvolution::estimate(const LoadedGenome& filter_result) const {
   Estimate e;
   if (!set_.has_validation()) return e;
   e.available = true;
-  const LoadedGenome filter_result = result(0);
   if (!filter_result.is_committee() && !filter_result.shape) {
     // In the direction the filter is read: an inverted filter's score is negated.
     e.heldout_mcc = 1.0 - first().best_evaluation().validation_fitness;

@@ -279,6 +279,7 @@ cv::Mat vote_masks(const std::vector<cv::Mat>& masks, int needed) {
 
 DecodedFilter::DecodedFilter(const LoadedGenome& filter)
     : shape_(filter.shape), votes_(filter.votes), max_side_(filter.max_side) {
+  if (shape_) validate(*shape_, "the filter's shape step");
   for (int k = 0; k < filter.members(); ++k) {
     const CommitteeMember m = filter.member(k);
     phenotypes_.push_back(decode(m.genome));
@@ -294,6 +295,14 @@ cv::Mat DecodedFilter::run(const Channels& channels) const {
   }
   cv::Mat mask = masks.size() == 1 ? masks.front() : vote_masks(masks, votes_);
   return shape_ ? keep_blobs(mask, *shape_) : mask;
+}
+
+Counts count_filter(const LoadedGenome& filter, const TrainingSet& set) {
+  const DecodedFilter decoded(filter);
+  Counts counts;
+  for (std::size_t i = 0; i < set.inputs.size(); ++i)
+    counts += count_binary(decoded.run(set.inputs[i]), set.masks[i]);
+  return counts;
 }
 
 cv::Mat apply_filter(const LoadedGenome& genome, const cv::Mat& image_bgr8) {

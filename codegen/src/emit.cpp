@@ -183,30 +183,35 @@ bool is_valid_class_name(std::string_view name) {
   return std::find(std::begin(kReserved), std::end(kReserved), name) == std::end(kReserved);
 }
 
-std::string float_text(float v) {
+namespace {
+
+// The shortest digits that read back as the same value (float or double).
+template <typename Real>
+std::string shortest_text(Real v) {
   if (!std::isfinite(v)) throw cgpip::InputError("cannot write a non-finite number as a literal");
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
 }
 
-std::string float_literal(float v) {
-  std::string s = float_text(v);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s + "f";
-}
-
-namespace {
-
-// A double literal that reads back as the same double, so the emitted step equals the interpreter's.
-std::string double_literal(double v) {
-  if (!std::isfinite(v)) throw cgpip::InputError("cannot write a non-finite number as a literal");
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, r.ptr);
+// A C++ literal of that value (a decimal point, so that it is not an integer literal).
+template <typename Real>
+std::string shortest_literal(Real v) {
+  std::string s = shortest_text(v);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
 }
+
+// A double literal that reads back as the same double, so the emitted step equals the interpreter's.
+std::string double_literal(double v) { return shortest_literal(v); }
+
+}  // namespace
+
+std::string float_text(float v) { return shortest_text(v); }
+
+std::string float_literal(float v) { return shortest_literal(v) + "f"; }
+
+namespace {
 
 std::string shape_return(const cgpip::ShapeStep& shape, const std::string& mask) {
   return "  // Only the blobs of the object's size in the training masks.\n  return icImage::keepBlobs(" +

@@ -236,18 +236,11 @@ PrunedFilter prune_filter(const cgpip::LoadedGenome& filter, const cgpip::Traini
   }
   if (!out.masks_identical) {
     // Some member's masks changed: the committee's and the shaped training MCCs are measured again.
-    auto measure = [&](const cgpip::LoadedGenome& f) {
-      const cgpip::DecodedFilter decoded(f);
-      cgpip::Counts counts;
-      for (std::size_t i = 0; i < set.inputs.size(); ++i)
-        counts += cgpip::count_binary(decoded.run(set.inputs[i]), set.masks[i]);
-      return cgpip::mcc(counts);
-    };
-    if (filter.shape) out.filter.shaped_mcc = measure(out.filter);
+    if (filter.shape) out.filter.shaped_mcc = cgpip::mcc(cgpip::count_filter(out.filter, set));
     if (filter.is_committee()) {
       cgpip::LoadedGenome votes_only = out.filter;
       votes_only.shape.reset();
-      out.filter.committee_mcc = measure(votes_only);
+      out.filter.committee_mcc = cgpip::mcc(cgpip::count_filter(votes_only, set));
     }
   }
   return out;

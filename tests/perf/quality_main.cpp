@@ -55,8 +55,6 @@ int main(int argc, char** argv) {
   app.add_option("--threads", config.threads, "Threads");
   app.add_option("--seeds", seeds, "Seeds (one run each)");
   app.add_option("--max-side", max_side, "Working scale");
-  int test_side = -1;
-  app.add_option("--test-side", test_side, "Scale the test pairs are scored at (default: the working scale)");
   app.add_option("--augment", augment.copies, "Augmented copies per training image");
   app.add_option("--scale-jitter", augment.scale_jitter, "Scale jitter of the augmented copies");
   app.add_option("--pooling", pooling, "pooled, mean or min: how per-image counts become the fitness");
@@ -83,7 +81,7 @@ int main(int argc, char** argv) {
     for (const auto& file : datasets) {
       const cgpip::Manifest m = cgpip::load_manifest(file);
       const auto train = cgpip::load_pairs(m.train, max_side);
-      const auto test = cgpip::load_pairs(m.test, test_side >= 0 ? test_side : max_side);
+      const auto test = cgpip::load_pairs(m.test, max_side);
       if (baselines) {
         nlohmann::json r = {{"dataset", m.name}, {"baselines", nlohmann::json::object()}};
         for (const auto& b : cgpip::run_baselines(train, test)) r["baselines"][b.name] = b.test_mcc;

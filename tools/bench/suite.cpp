@@ -79,7 +79,7 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
         },
         options.interrupt);
     const cgpip::LoadedGenome winner = evolution.result(task.max_side);
-    const auto estimate = evolution.estimate();
+    const auto estimate = evolution.estimate(winner);
     // Pruned against the training images themselves (no augmentation): same masks, fewer nodes.
     const cgpip::TrainingSet plain = cgpip::make_training_set(train, cgpip::AugmentConfig{.copies = 0}, 0);
     const auto pruned = icv::codegen::prune_filter(winner, plain, {});

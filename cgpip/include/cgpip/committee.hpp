@@ -58,6 +58,8 @@ class CommitteeEvolution {
     double heldout_mcc = 0.0;
   };
   Estimate estimate() const;
+  // The same for the result already taken from result() (not chosen again).
+  Estimate estimate(const LoadedGenome& filter_result) const;
   // The first member's evolution (the only one for a single genome).
   const Evolution& first() const { return *evolutions_.front(); }
   // Every member's evolution so far (finished ones and the current one).

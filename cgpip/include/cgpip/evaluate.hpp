@@ -129,6 +129,10 @@ class DecodedFilter {
   int max_side_ = 0;
 };
 
+// The filter's confusion counts on every counted pixel of the set (its own masks, vote and shape
+// step included), all images together.
+Counts count_filter(const LoadedGenome& filter, const TrainingSet& set);
+
 // Applies a genome (or committee) to an 8-bit image exactly as every consumer does: shrink to the
 // genome's working scale, run, threshold (inverted when the genome's MCC is negative), vote when it
 // is a committee, and return a 0/255 mask at the image's own size (nearest neighbour).
