@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cgpip/committee.hpp"
+#include "cgpip/estimate.hpp"
 #include "cgpip/functions.hpp"
 #include "common/cli.hpp"
 #include "common/training_flags.hpp"
@@ -71,6 +72,15 @@ class ProgressLine {
     std::cerr << s.str() << std::flush;
     shown_ = true;
   }
+  // A leave-one-image-out run of the estimate.
+  void update_left_out(int k, int runs, const cgpip::SyncRecord& r) {
+    if (!enabled_) return;
+    std::ostringstream s;
+    s << "\restimate: image " << k + 1 << "/" << runs << " left out  " << r.evaluations << " evals  best MCC "
+      << std::fixed << std::setprecision(4) << r.best_mcc << "   ";
+    std::cerr << s.str() << std::flush;
+    shown_ = true;
+  }
   // Ends the progress line so that what follows starts on a line of its own.
   void finish() {
     if (shown_) std::cerr << "\n";
@@ -83,15 +93,11 @@ class ProgressLine {
   bool shown_ = false;
 };
 
-// Below this held-out MCC the closing summary warns that the filter is unlikely to generalise.
-constexpr double kPoorEstimate = 0.5;
-
-nlohmann::json generalisation_json(const cgpip::CommitteeEvolution& evolution,
-                                   const cgpip::LoadedGenome& result) {
+// The held-out tiles' measure of the result, for the estimate.
+std::optional<double> tiles_mcc(const cgpip::CommitteeEvolution& evolution,
+                                const cgpip::LoadedGenome& result) {
   const auto e = evolution.estimate(result);
-  if (!e.available) return {{"method", "none"}};
-  return {
-      {"method", "held-out tiles"}, {"heldout_mcc", e.heldout_mcc}, {"poor", e.heldout_mcc < kPoorEstimate}};
+  return e.available ? std::optional<double>(e.heldout_mcc) : std::nullopt;
 }
 
 }  // namespace
@@ -110,6 +116,7 @@ int main(int argc, char** argv) {
   bool quiet = false, list = false, list_json = false, no_parsimony = false;
   std::int64_t max_evals = -1;
   double time_budget = -1;
+  double leave_one_out = cgpip::kDefaultLeaveOneOutShare;
 
   app.add_option("--out", out_file, "Where to write the best genome (JSON)");
   app.add_option("--max-evals", max_evals, "Stop after N evaluations (the initial parents included)")
@@ -175,6 +182,11 @@ int main(int argc, char** argv) {
                  "auto: keep only the blobs of the object's size in the training masks (a quarter of the "
                  "smallest to twice the largest) when that raises the training score; off: every blob")
       ->capture_default_str();
+  app.add_option("--leave-one-out", leave_one_out,
+                 "Share of the budget spent on the estimate's leave-one-image-out runs: a filter evolved "
+                 "on the other training images, scored on the one left out (0: none; needs 2+ images)")
+      ->check(CLI::Range(0.0, cgpip::kMaxLeaveOneOutShare))
+      ->capture_default_str();
   app.add_option("--log", log_file, "Write one JSON line per synchronisation to FILE");
   app.add_option("--stats", stats_file, "Write run statistics (JSON) to FILE at the end");
   app.add_option("--checkpoint", checkpoint_file,
@@ -209,7 +221,10 @@ int main(int argc, char** argv) {
     if (!checkpoint_file.empty()) icv_tools::require_writable_file(checkpoint_file, "--checkpoint");
     const auto images = training.load();
     const cgpip::TrainingSet set = cgpip::make_training_set(images, augment, config.seed, holdout, pool);
-    cgpip::CommitteeEvolution evolution(set, config, committee);
+    // The budget is the whole run's: the leave-one-out runs take their share of it.
+    const cgpip::LeaveOneOutPlan plan = cgpip::plan_leave_one_out(images, leave_one_out);
+    const cgpip::EvolveConfig main_config = plan.main_config(config);
+    cgpip::CommitteeEvolution evolution(set, main_config, committee);
     if (!resume_file.empty())
       evolution.restore(cgpip::read_json_file(resume_file, "--resume"), "--resume '" + resume_file + "'");
 
@@ -237,15 +252,26 @@ int main(int argc, char** argv) {
           }
           if (!checkpoint_file.empty())
             cgpip::write_file_atomically(checkpoint_file, evolution.checkpoint().dump());
-          progress.update(member, r, config, committee.members);
+          progress.update(member, r, main_config, committee.members);
         },
         &g_interrupted);
 
-    progress.finish();
     const cgpip::LoadedGenome result = evolution.result(training.max_side);
+    cgpip::GeneralisationEstimate generalisation;
+    generalisation.tiles_mcc = tiles_mcc(evolution, result);
+    if (reason != cgpip::StopReason::kInterrupted) {
+      const cgpip::TrainingRecipe recipe{augment, holdout, pool, committee, training.max_side};
+      generalisation.left_out = cgpip::leave_one_image_out(
+          images, recipe, plan, config,
+          [&](int k, int runs, const cgpip::SyncRecord& r) { progress.update_left_out(k, runs, r); },
+          &g_interrupted);
+    }
+    progress.finish();
     const cgpip::Evaluation& best = evolution.first().best_evaluation();
     const cgpip::EvolveStats stats = evolution.stats();
-    const nlohmann::json estimate = generalisation_json(evolution, result);
+    const nlohmann::json estimate = generalisation.to_json(images);
+    std::int64_t left_out_evaluations = 0;  // not in "evaluations": those are the main search's
+    for (const auto& l : generalisation.left_out) left_out_evaluations += l.evaluations;
     nlohmann::json extra = {{"training", training.describe(images)},
                             {"search",
                              {{"nodes", config.nodes},
@@ -262,6 +288,7 @@ int main(int argc, char** argv) {
                               {"committee", committee.members},
                               {"votes", result.votes},
                               {"shape", cgpip::to_string(committee.shape)},
+                              {"leave_one_out", leave_one_out},
                               {"stop_reason", cgpip::to_string(reason)},
                               {"generations", evolution.generations()}}},
                             {"augmentation",
@@ -302,6 +329,7 @@ int main(int argc, char** argv) {
                           {"best_mcc", result.training_mcc()},
                           {"active_nodes", best.active_nodes},
                           {"committee", result.members()},
+                          {"left_out_evaluations", left_out_evaluations},
                           {"generalisation", estimate}};
       cgpip::write_file_atomically(stats_file, s.dump(2) + "\n");
     }
@@ -318,12 +346,17 @@ int main(int argc, char** argv) {
         std::cerr << ", keeping blobs of " << std::setprecision(2) << 100 * result.shape->min_share << "-"
                   << 100 * result.shape->max_share << "% of the image";
       std::cerr << " -> " << out_file << "\n";
-      if (estimate.value("method", "") != "none") {
-        const double heldout = estimate["heldout_mcc"].get<double>();
-        std::cerr << "cgpip-evolve: held-out MCC " << std::setprecision(4) << heldout
-                  << " (the estimate of the MCC on other frames, from pixels no member was fitted to)\n";
-        if (heldout < kPoorEstimate)
-          std::cerr << "cgpip-evolve: warning: held-out MCC under " << kPoorEstimate
+      if (const auto e = generalisation.mcc()) {
+        std::cerr << "cgpip-evolve: estimated MCC on other frames " << std::setprecision(4) << *e;
+        if (generalisation.tiles_mcc && !generalisation.left_out.empty())
+          std::cerr << " (the mean of " << *generalisation.tiles_mcc << " on the held-out tiles and "
+                    << *generalisation.left_out_mcc() << " with each training image left out)\n";
+        else if (generalisation.tiles_mcc)
+          std::cerr << " (on the held-out tiles, pixels no member was fitted to)\n";
+        else
+          std::cerr << " (with each training image left out)\n";
+        if (*e < cgpip::kPoorEstimate)
+          std::cerr << "cgpip-evolve: warning: estimated MCC under " << cgpip::kPoorEstimate
                     << ", the filter may not find the object in other frames: label another image\n";
       }
     }

@@ -133,6 +133,17 @@ bool choose_shape(LoadedGenome& filter, const TrainingSet& set) {
   return true;
 }
 
+double heldout_score(const LoadedGenome& filter, const TrainingSet& set) {
+  const DecodedFilter decoded(filter);
+  std::vector<Counts> per_image;
+  for (std::size_t i = 0; i < set.inputs.size(); ++i) {
+    cv::Mat votes;
+    decoded.run(set.inputs[i]).convertTo(votes, CV_32F);
+    per_image.push_back(count_thresholded(votes, 127.5f, set.validation_masks[i]));
+  }
+  return pooled_score(per_image, set.pooling);
+}
+
 LoadedGenome CommitteeEvolution::result(int max_side) const {
   LoadedGenome out = members_filter(max_side);
   if (out.is_committee()) out.committee_mcc = mcc(count_filter(out, set_));
@@ -151,15 +162,7 @@ CommitteeEvolution::Estimate CommitteeEvolution::estimate(const LoadedGenome& fi
     e.heldout_mcc = 1.0 - first().best_evaluation().validation_fitness;
     return e;
   }
-  // The filter's mask on the held-out pixels, pooled as its members' fitness is.
-  const DecodedFilter filter(filter_result);
-  std::vector<Counts> per_image;
-  for (std::size_t i = 0; i < set_.inputs.size(); ++i) {
-    cv::Mat votes;
-    filter.run(set_.inputs[i]).convertTo(votes, CV_32F);
-    per_image.push_back(count_thresholded(votes, 127.5f, set_.validation_masks[i]));
-  }
-  e.heldout_mcc = pooled_score(per_image, set_.pooling);
+  e.heldout_mcc = heldout_score(filter_result, set_);
   return e;
 }
 

@@ -129,6 +129,15 @@ void add_image(TrainingSet& set, const cv::Mat& image, const cv::Mat& mask, cons
   cv::Mat fitted = mask.clone(), validation = mask.clone();
   fitted.setTo(kDontCare, held_out);
   validation.setTo(kDontCare, ~held_out);
+  // Tiles that hold out all of the object (a small object, a small image) would leave nothing to
+  // fit: that image is then fitted whole and has no held-out pixels.
+  const auto lost = [&](int value) {
+    return cv::countNonZero(mask == value) > 0 && cv::countNonZero(fitted == value) == 0;
+  };
+  if (lost(255) || lost(0)) {
+    fitted = mask;
+    validation = cv::Mat(mask.size(), CV_8U, cv::Scalar(kDontCare));
+  }
   set.masks.push_back(fitted);
   set.coded_masks.push_back(code_mask(fitted));
   set.validation_masks.push_back(code_mask(validation));

@@ -94,7 +94,14 @@ TEST(BenchTool, SuiteReportsEveryTaskSeedAndBaselineAndAFailedTaskDoesNotStopThe
     EXPECT_LE(s["median"].get<double>(), s["max"].get<double>());
     EXPECT_GT(s["median"].get<double>(), 0.2) << "400 evaluations find the demo's tea box, roughly";
     for (const auto& run : task["runs"]) {
-      EXPECT_EQ(run["evaluations"], 400);
+      if (task["train"].size() == 1) {
+        EXPECT_EQ(run["evaluations"], 400);  // no image to leave out: the search has the whole budget
+        EXPECT_FALSE(run["estimate"].contains("left_out"));
+      } else {
+        EXPECT_EQ(run["evaluations"], 300);  // the main search: 400 less the estimate's quarter
+        ASSERT_EQ(run["estimate"]["left_out"].size(), task["train"].size());
+        for (const auto& left : run["estimate"]["left_out"]) EXPECT_LE(left["evaluations"].get<int>(), 100);
+      }
       EXPECT_LE(run["pruned_nodes"].get<int>(), run["active_nodes"].get<int>());
       ASSERT_FALSE(run["curve"].empty());
       double previous = 1.0;
@@ -154,12 +161,16 @@ TEST(BenchTool, TheProtocolSetsTheSearchAndRunsReportTheEstimate) {
   const auto& task = report["tasks"][0];
   const auto& run = task["runs"][0];
   EXPECT_EQ(run["members"], 3);
-  EXPECT_EQ(run["genome"]["version"], 2);
+  EXPECT_GE(run["genome"]["version"], 2);  // 3 when the shape step was kept too
   EXPECT_EQ(run["genome"]["committee"]["members"].size(), 2u);
   ASSERT_TRUE(run.contains("estimate")) << run.dump();
-  const double heldout = run["estimate"]["heldout_mcc"].get<double>();
+  // The estimate brackets the filter between its held-out tiles and the images left out.
+  EXPECT_EQ(run["estimate"]["method"], "held-out tiles and leave-one-image-out");
+  const double heldout = run["estimate"]["estimate_mcc"].get<double>();
+  EXPECT_DOUBLE_EQ(heldout, 0.5 * (run["estimate"]["heldout_mcc"].get<double>() +
+                                   run["estimate"]["left_out_mcc"].get<double>()));
   EXPECT_DOUBLE_EQ(run["estimate"]["error"].get<double>(), heldout - run["test"]["mcc"].get<double>());
-  EXPECT_DOUBLE_EQ(task["summary"]["heldout_mcc"]["median"].get<double>(), heldout);
+  EXPECT_DOUBLE_EQ(task["summary"]["estimate_mcc"]["median"].get<double>(), heldout);
   // The estimate stands beside the test MCC in the table.
   const std::string md = icv_test::slurp(dir / "r.md");
   EXPECT_NE(md.find("| estimate |"), std::string::npos) << md;
@@ -167,8 +178,12 @@ TEST(BenchTool, TheProtocolSetsTheSearchAndRunsReportTheEstimate) {
   std::snprintf(text, sizeof text, "%.3f", heldout);
   EXPECT_NE(md.find(text), std::string::npos) << md;
 
-  for (const auto& [field, value] : std::vector<std::pair<std::string, nlohmann::json>>{
-           {"pooling", "average"}, {"committee", 0}, {"holdout", 0.9}, {"votes", 4}}) {
+  for (const auto& [field, value] :
+       std::vector<std::pair<std::string, nlohmann::json>>{{"pooling", "average"},
+                                                           {"committee", 0},
+                                                           {"holdout", 0.9},
+                                                           {"votes", 4},
+                                                           {"leave_one_out", 0.8}}) {
     auto bad = suite;
     bad["protocol"][field] = value;
     std::ofstream(dir / "bad.json") << bad.dump(2);

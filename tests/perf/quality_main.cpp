@@ -8,6 +8,7 @@
 
 #include "cgpip/baselines.hpp"
 #include "cgpip/committee.hpp"
+#include "cgpip/estimate.hpp"
 #include "cgpip/evaluate.hpp"
 #include "common/cli.hpp"
 
@@ -70,6 +71,9 @@ int main(int argc, char** argv) {
   int committee = 0;
   std::string shape = cgpip::to_string(cgpip::kDefaultShapeMode);
   app.add_option("--shape", shape, "auto or off: the shape step after the threshold (cgpip-evolve --shape)");
+  double leave_one_out = cgpip::kDefaultLeaveOneOutShare;
+  app.add_option("--leave-one-out", leave_one_out,
+                 "Share of the budget for the estimate's leave-one-image-out runs (cgpip-evolve's flag)");
   app.add_option("--committee", committee, "Also evolve a committee of K with the same budget, shared");
 
   return icv_tools::run_tool("cgpip-quality", app, argc, argv, [&]() -> int {
@@ -90,7 +94,8 @@ int main(int argc, char** argv) {
       for (const auto seed : seeds) {
         config.seed = seed;
         const cgpip::TrainingSet set = cgpip::make_training_set(train, augment, seed, holdout, pool);
-        cgpip::Evolution evolution(set, config);
+        const cgpip::LeaveOneOutPlan plan = cgpip::plan_leave_one_out(train, leave_one_out);
+        cgpip::Evolution evolution(set, plan.main_config(config));
         // The champion whenever the evaluation count passes a mark of 1, 2, 5 x 10^k.
         std::vector<std::pair<std::int64_t, cgpip::LoadedGenome>> marks;
         std::int64_t next_mark = 1000;
@@ -127,6 +132,27 @@ int main(int argc, char** argv) {
           r["chosen_at"] = evolution.chosen_at_evaluations();
           r["champion_test_mcc"] = test_mcc(champion, test);
           r["champion_train_mcc"] = evolution.champion_evaluation().mcc;
+        }
+        // The estimate as cgpip-evolve makes it: the result's score on its held-out tiles (its shape
+        // step included) and the leave-one-image-out runs.
+        cgpip::GeneralisationEstimate estimate;
+        if (set.has_validation()) estimate.tiles_mcc = cgpip::heldout_score(genome, set);
+        const cgpip::TrainingRecipe recipe{augment, holdout, pool, {.shape = shape_mode}, max_side};
+        estimate.left_out = cgpip::leave_one_image_out(train, recipe, plan, config);
+        if (estimate.mcc()) r["estimate"] = estimate.to_json(train);
+        if (!estimate.left_out.empty()) {
+          // Experiment: the result and the filters evolved without one image each, by majority vote.
+          cgpip::Counts voted;
+          for (const auto& li : test) {
+            cv::Mat votes = cgpip::apply_filter(genome, li.image) / 255;
+            for (const auto& l : estimate.left_out) votes += cgpip::apply_filter(l.filter, li.image) / 255;
+            const int members = 1 + static_cast<int>(estimate.left_out.size());
+            voted += cgpip::count_binary((votes > members / 2), li.mask);
+          }
+          r["vote_test_mcc"] = cgpip::mcc(voted);
+          nlohmann::json each = nlohmann::json::array();
+          for (const auto& l : estimate.left_out) each.push_back(test_mcc(l.filter, test));
+          r["left_out_test_mcc"] = each;
         }
         if (committee > 0) {
           // The committee as cgpip-evolve --committee K evolves it (budget shared), and each of its

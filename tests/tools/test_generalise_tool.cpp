@@ -40,15 +40,21 @@ TEST_F(GeneraliseTool, CommitteeWithHeldOutTilesRecordsItsEstimate) {
   EXPECT_EQ(g["committee"]["votes"], 2);
   EXPECT_EQ(g["search"]["committee"], 3);
   EXPECT_EQ(g["search"]["pooling"], "mean");
-  EXPECT_EQ(g["generalisation"]["method"], "held-out tiles");
-  const double estimate = g["generalisation"]["heldout_mcc"].get<double>();
-  EXPECT_GT(estimate, 0.3);  // the boxes are easy to find in the tiles no member saw
+  const auto& generalisation = g["generalisation"];
+  EXPECT_EQ(generalisation["method"], "held-out tiles and leave-one-image-out");
+  const double estimate = generalisation["estimate_mcc"].get<double>();
+  EXPECT_GT(generalisation["heldout_mcc"].get<double>(), 0.3);  // the boxes are easy to find in the tiles
+  ASSERT_EQ(generalisation["left_out"].size(), 2u);             // a committee evolved without each image
+  EXPECT_DOUBLE_EQ(estimate, 0.5 * (generalisation["heldout_mcc"].get<double>() +
+                                    generalisation["left_out_mcc"].get<double>()));
   const auto stats = json_file("s.json");
-  EXPECT_LE(stats["evaluations"].get<int>(), 1800);  // shared by the members, not multiplied
+  // The main search has 1800 less the estimate's quarter, shared by the members, not multiplied.
+  EXPECT_LE(stats["evaluations"].get<int>(), 1350);
+  EXPECT_GT(stats["left_out_evaluations"].get<int>(), 0);
   EXPECT_EQ(stats["committee"], 3);
-  EXPECT_DOUBLE_EQ(stats["generalisation"]["heldout_mcc"].get<double>(), estimate);
+  EXPECT_DOUBLE_EQ(stats["generalisation"]["estimate_mcc"].get<double>(), estimate);
   // The closing summary states the estimate on a line of its own.
-  EXPECT_NE(r.err.find("\ncgpip-evolve: held-out MCC "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("\ncgpip-evolve: estimated MCC on other frames "), std::string::npos) << r.err;
   // The log says which member each synchronisation belongs to.
   const std::string log = icv_test::slurp(dir / "log.jsonl");
   EXPECT_NE(log.find("\"member\":2"), std::string::npos);
@@ -152,7 +158,7 @@ TEST_F(GeneraliseTool, TheShapeStepDropsBlobsOfAnotherSizeAndTravelsWithTheGenom
   write_cluttered_pair(dir, "c2", 30);
   const std::string cluttered = "--train '" + dir / "c1.png" + ":" + dir / "c1_mask.png" + "' --train '" +
                                 dir / "c2.png" + ":" + dir / "c2_mask.png" +
-                                "' --max-evals 300 --seed 2 --quiet";
+                                "' --max-evals 300 --seed 2 --quiet --leave-one-out 0";
   auto r = run_tool("cgpip-evolve", cluttered + " --shape off --out " + dir / "off.json", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   r = run_tool("cgpip-evolve", cluttered + " --out " + dir / "auto.json", dir);
@@ -208,6 +214,35 @@ TEST_F(GeneraliseTool, BadGeneralisationFlagsGetOneLineAndStatusTwo) {
   expect_error("--holdout 0 --select-on-heldout", "--select-on-heldout needs held-out pixels");
   expect_error("--holdout 0.25 --patience 3", "--patience needs --select-on-heldout");
   expect_error("--holdout 0.25 --select-on-heldout --patience -1", "--patience");
+  expect_error("--leave-one-out 0.8", "--leave-one-out");
+  expect_error("--leave-one-out -0.1", "--leave-one-out");
+  expect_error("--leave-one-out half", "--leave-one-out");
+}
+
+TEST_F(GeneraliseTool, TheEstimateTakesItsShareOnlyWhenThereIsAnImageToLeaveOut) {
+  // Without leave-one-out runs the main search has the whole budget and the tiles alone estimate.
+  auto r = run_tool("cgpip-evolve",
+                    train + " --max-evals 600 --seed 3 --quiet --leave-one-out 0 --out " + dir / "t.json" +
+                        " --stats " + dir / "ts.json",
+                    dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_file("t.json")["generalisation"]["method"], "held-out tiles");
+  EXPECT_FALSE(json_file("t.json")["generalisation"].contains("left_out"));
+  EXPECT_EQ(json_file("ts.json")["left_out_evaluations"], 0);
+  // One training image: nothing to leave out, so nothing is taken from the search.
+  const std::string one = train.substr(0, train.find(" --train", 1));
+  ASSERT_NE(one, train) << "the pairs are two --train flags: " << train;
+  r = run_tool(
+      "cgpip-evolve",
+      one + " --max-evals 600 --seed 3 --quiet --out " + dir / "o.json" + " --stats " + dir / "os.json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_file("o.json")["generalisation"]["method"], "held-out tiles");
+  EXPECT_EQ(json_file("o.json")["search"]["leave_one_out"], 0.25);
+  // Neither tiles nor images to leave out: no estimate, and no warning made up.
+  r = run_tool("cgpip-evolve", one + " --max-evals 300 --seed 3 --holdout 0 --out " + dir / "n.json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_file("n.json")["generalisation"], nlohmann::json({{"method", "none"}}));
+  EXPECT_EQ(r.err.find("estimated MCC"), std::string::npos) << r.err;
 }
 
 TEST_F(GeneraliseTool, OldGenomesStillLoadAndGiveTheSameMasks) {

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cgpip/committee.hpp>
 #include <cgpip/dataset.hpp>
+#include <cgpip/estimate.hpp>
 #include <cgpip/fitness.hpp>
 #include <cstdint>
 #include <filesystem>
@@ -42,6 +43,7 @@ struct Protocol {
   cgpip::HoldoutConfig holdout = cgpip::kDefaultHoldout;
   cgpip::Pooling pooling = cgpip::kDefaultPooling;
   cgpip::AugmentConfig augment;
+  double leave_one_out = cgpip::kDefaultLeaveOneOutShare;  // share of the budget for the estimate
 };
 
 struct Task {

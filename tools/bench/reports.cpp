@@ -64,7 +64,7 @@ std::string render_markdown(const nlohmann::json& report) {
       const auto& best = t["runs"][t["best_run"].get<std::size_t>()];
       out += "| " + key + " | " + fixed(s["test_mcc"]["median"]) + " [" + fixed(s["test_mcc"]["min"]) + ", " +
              fixed(s["test_mcc"]["max"]) + "] | " +
-             (s.contains("heldout_mcc") ? fixed(s["heldout_mcc"]["median"]) : std::string("–")) + " | " +
+             (s.contains("estimate_mcc") ? fixed(s["estimate_mcc"]["median"]) : std::string("–")) + " | " +
              fixed(s["train_mcc"]["median"]) + " | " + fixed(best["test"]["iou"]) + " | " +
              fixed(best["test"]["f1"]) + " | " + fixed(s["ms_per_frame"]["median"], 2) + " | " +
              std::to_string(best["pruned_nodes"].get<int>()) + " | " + maybe(baseline_mcc(t, "otsu")) +

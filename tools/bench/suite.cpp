@@ -60,7 +60,7 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
   const auto test = cgpip::load_pairs(task.test, task.max_side);
   cgpip::require_both_classes(train, "task " + task.key + ": the training pairs");
   nlohmann::json runs = nlohmann::json::array();
-  std::vector<double> test_mccs, train_mccs, ms, heldout_mccs;
+  std::vector<double> test_mccs, train_mccs, ms, estimate_mccs;
   for (const std::uint64_t seed : protocol.seeds) {
     if (options.interrupt && options.interrupt->load()) break;
     if (options.progress) options.progress(task.key + ": evolving, seed " + std::to_string(seed));
@@ -71,7 +71,8 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
     config.max_evals = protocol.max_evals;
     const cgpip::TrainingSet set =
         cgpip::make_training_set(train, protocol.augment, seed, protocol.holdout, protocol.pooling);
-    cgpip::CommitteeEvolution evolution(set, config, protocol.committee);
+    const cgpip::LeaveOneOutPlan plan = cgpip::plan_leave_one_out(train, protocol.leave_one_out);
+    cgpip::CommitteeEvolution evolution(set, plan.main_config(config), protocol.committee);
     nlohmann::json curve = nlohmann::json::array();
     evolution.run(
         [&](int, const cgpip::SyncRecord& r) {
@@ -79,7 +80,12 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
         },
         options.interrupt);
     const cgpip::LoadedGenome winner = evolution.result(task.max_side);
-    const auto estimate = evolution.estimate(winner);
+    cgpip::GeneralisationEstimate estimate;
+    if (const auto tiles = evolution.estimate(winner); tiles.available)
+      estimate.tiles_mcc = tiles.heldout_mcc;
+    const cgpip::TrainingRecipe recipe{protocol.augment, protocol.holdout, protocol.pooling,
+                                       protocol.committee, task.max_side};
+    estimate.left_out = cgpip::leave_one_image_out(train, recipe, plan, config, {}, options.interrupt);
     // Pruned against the training images themselves (no augmentation): same masks, fewer nodes.
     const cgpip::TrainingSet plain = cgpip::make_training_set(train, cgpip::AugmentConfig{.copies = 0}, 0);
     const auto pruned = icv::codegen::prune_filter(winner, plain, {});
@@ -117,11 +123,10 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
       unshaped.shape.reset();
       runs.back()["test_without_shape"] = metrics_json(pooled_counts(unshaped, test, nullptr, nullptr));
     }
-    if (estimate.available) {
-      heldout_mccs.push_back(estimate.heldout_mcc);
-      runs.back()["estimate"] = {{"method", "held-out tiles"},
-                                 {"heldout_mcc", estimate.heldout_mcc},
-                                 {"error", estimate.heldout_mcc - cgpip::mcc(test_counts)}};
+    if (const auto e = estimate.mcc()) {
+      estimate_mccs.push_back(*e);
+      runs.back()["estimate"] = estimate.to_json(train);
+      runs.back()["estimate"]["error"] = *e - cgpip::mcc(test_counts);
     }
     test_mccs.push_back(cgpip::mcc(test_counts));
     train_mccs.push_back(cgpip::mcc(train_counts));
@@ -136,7 +141,7 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
       {"runs", runs},
       {"summary",
        {{"test_mcc", spread(test_mccs)}, {"train_mcc", spread(train_mccs)}, {"ms_per_frame", spread(ms)}}}};
-  if (!heldout_mccs.empty()) out["summary"]["heldout_mcc"] = spread(heldout_mccs);
+  if (!estimate_mccs.empty()) out["summary"]["estimate_mcc"] = spread(estimate_mccs);
   // The run whose test MCC is the median (the lower middle one for an even count) stands for the task.
   std::vector<std::size_t> order(test_mccs.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -209,7 +214,8 @@ nlohmann::json run_suite(const Suite& suite, const SuiteOptions& options) {
             {"seeds", p.seeds},
             {"threads", p.threads},
             {"max_side", p.max_side},
-            {"baselines", p.baselines}}},
+            {"baselines", p.baselines},
+            {"leave_one_out", p.leave_one_out}}},
           {"tasks", tasks},
           {"seconds", seconds_since(start)},
           {"baseline_seconds", baseline_seconds}};

@@ -52,6 +52,8 @@ Suite suite_from_json(const cgpip::JsonValue& j, const fs::path& file) {
     pr.holdout.tile = p->optional<int>("holdout_tile", pr.holdout.tile, 1, 1 << 16);
     pr.augment.copies = p->optional<int>("augment", pr.augment.copies, 0, 64);
     pr.augment.scale_jitter = p->optional<double>("scale_jitter", pr.augment.scale_jitter, 0.0, 0.9);
+    pr.leave_one_out =
+        p->optional<double>("leave_one_out", pr.leave_one_out, 0.0, cgpip::kMaxLeaveOneOutShare);
     if (const auto shape = p->find("shape"))
       pr.committee.shape = cgpip::shape_mode_from_string(shape->string(), shape->where());
     if (const auto pooling = p->find("pooling"))

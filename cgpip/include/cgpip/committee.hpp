@@ -28,6 +28,10 @@ void validate(const CommitteeConfig& committee);
 // whether it did.
 bool choose_shape(LoadedGenome& filter, const TrainingSet& set);
 
+// The filter's score (its vote and shape step included) on the set's held-out pixels, pooled as
+// the set's fitness and in the direction the filter is read; the set must have held-out pixels.
+double heldout_score(const LoadedGenome& filter, const TrainingSet& set);
+
 // The seed of member k: the run's own seed for the first, so that a one-member committee is the
 // plain run.
 std::uint64_t member_seed(std::uint64_t seed, int member);
