@@ -291,6 +291,7 @@ int main(int argc, char** argv) {
       nlohmann::json s = {{"evaluations", stats.evaluations},
                           {"evaluated", stats.evaluated},
                           {"skipped_identical", stats.skipped_identical},
+                          {"rejected_early", stats.rejected_early},
                           {"computed_nodes", stats.computed_nodes},
                           {"reused_nodes", stats.reused_nodes},
                           {"wall_seconds", stats.wall_seconds},

@@ -86,6 +86,7 @@ EvolveStats CommitteeEvolution::stats() const {
     total.evaluations += s.evaluations;
     total.evaluated += s.evaluated;
     total.skipped_identical += s.skipped_identical;
+    total.rejected_early += s.rejected_early;
     total.computed_nodes += s.computed_nodes;
     total.reused_nodes += s.reused_nodes;
     total.wall_seconds += s.wall_seconds;

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
+#include <span>
 #include <utility>
 
 #include "cgpip/rng.hpp"
+#include "cgpip/score_bound.hpp"
 
 namespace cgpip {
 
@@ -186,8 +189,32 @@ double pooled_score(const std::vector<Counts>& per_image, Pooling pooling) {
   return sign * worst;
 }
 
+namespace {
+
+// The counted pixels of every image, for the bound of early rejection; empty when some image has no
+// coded mask (then nothing is rejected).
+std::vector<ClassSizes> class_sizes(const TrainingSet& set) {
+  if (set.coded_masks.size() < set.inputs.size()) return {};
+  std::vector<ClassSizes> sizes(set.inputs.size());
+  for (std::size_t i = 0; i < sizes.size(); ++i)
+    sizes[i] = {set.coded_masks[i].objects, set.coded_masks[i].background};
+  return sizes;
+}
+
+// Whether the counts of the first `done` images prove that the fitness cannot meet `need`.
+bool cannot_meet(const Acceptance& need, const std::vector<Counts>& per_image, std::size_t done,
+                 const std::vector<ClassSizes>& sizes, Pooling pooling) {
+  const std::span<const Counts> known(per_image.data(), done);
+  const std::span<const ClassSizes> remaining(sizes.data() + done, sizes.size() - done);
+  // 1 - x rounds monotonically, so this is a lower bound on the fitness as evaluate() computes it.
+  const double best_reachable = fitness_from_mcc(score_bound(known, remaining, pooling));
+  return need.strict ? best_reachable >= need.fitness : best_reachable > need.fitness;
+}
+
+}  // namespace
+
 Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent, NodeCache* out,
-                    EvalCounters& counters) {
+                    EvalCounters& counters, const Acceptance* need) {
   const std::size_t n_images = set.inputs.size();
   const std::size_t n_steps = ph.steps.size();
   // Per step: the parent's outputs to reuse, or an earlier step of this individual with the same
@@ -212,6 +239,7 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
   std::vector<std::vector<cv::Mat>> computed(n_images, std::vector<cv::Mat>(n_steps));
   std::vector<const cv::Mat*> view(n_steps, nullptr);
   std::vector<Counts> per_image(n_images), held_out(set.has_validation() ? n_images : 0);
+  const std::vector<ClassSizes> sizes = need ? class_sizes(set) : std::vector<ClassSizes>{};
   for (std::size_t i = 0; i < n_images; ++i) {
     for (std::size_t j = 0; j < n_steps; ++j) {
       if (from_parent[j]) {
@@ -226,6 +254,17 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
     const cv::Mat& result = slot_image(ph.output_slot, set.inputs[i], view);
     per_image[i] = i < set.coded_masks.size() ? count_thresholded(result, ph.threshold, set.coded_masks[i])
                                               : count_thresholded(result, ph.threshold, set.masks[i]);
+    if (i + 1 < n_images && !sizes.empty() && cannot_meet(*need, per_image, i + 1, sizes, set.pooling)) {
+      Evaluation e;
+      for (std::size_t k = 0; k <= i; ++k) e.counts += per_image[k];
+      e.mcc = pooled_score(
+          std::vector<Counts>(per_image.begin(), per_image.begin() + static_cast<std::ptrdiff_t>(i + 1)),
+          set.pooling);
+      e.fitness = std::numeric_limits<double>::infinity();
+      e.active_nodes = static_cast<int>(n_steps);
+      e.rejected = true;
+      return e;
+    }
     if (i < held_out.size()) held_out[i] = count_thresholded(result, ph.threshold, set.validation_masks[i]);
   }
   if (out) {

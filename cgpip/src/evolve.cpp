@@ -172,9 +172,18 @@ void Evolution::run_island_generations(Island& island, int island_index, int gen
         child.cache = island.parent.cache;
         return;
       }
+      // To replace the parent the offspring must be at least as good: at least as fit, and
+      // fitter when parsimony prefers the parent's fewer nodes (better_or_equal()).
+      const Evaluation& p = island.parent.eval;
+      const Acceptance need{
+          .fitness = p.fitness,
+          .strict = config_.parsimony && p.active_nodes < static_cast<int>(child.phenotype.steps.size())};
       auto cache = std::make_shared<NodeCache>();
-      child.eval = evaluate(child.phenotype, set_, island.parent.cache.get(), cache.get(), child_counters[k]);
-      child.cache = std::move(cache);
+      child.eval = evaluate(child.phenotype, set_, island.parent.cache.get(), cache.get(), child_counters[k],
+                            config_.early_rejection ? &need : nullptr);
+      // A rejected offspring (fitness +infinity) loses to the parent and to every offspring that
+      // could replace it, so the selection below is the same as with its full evaluation.
+      child.cache = child.eval.rejected ? nullptr : std::move(cache);
     });
     std::size_t best = 0;
     for (std::size_t k = 0; k < children.size(); ++k) {
@@ -183,6 +192,7 @@ void Evolution::run_island_generations(Island& island, int island_index, int gen
         ++island.counts.skipped_identical;
       } else {
         ++island.counts.evaluated;
+        island.counts.rejected_early += children[k].eval.rejected;
       }
       counters.computed_nodes += child_counters[k].computed_nodes;
       counters.reused_nodes += child_counters[k].reused_nodes;
@@ -272,6 +282,7 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
       stats_.evaluations += island.counts.evaluations;
       stats_.evaluated += island.counts.evaluated;
       stats_.skipped_identical += island.counts.skipped_identical;
+      stats_.rejected_early += island.counts.rejected_early;
       stats_.computed_nodes += island.counts.computed_nodes;
       stats_.reused_nodes += island.counts.reused_nodes;
       generations_run = std::max(generations_run, island.generations_run);

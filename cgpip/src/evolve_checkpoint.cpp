@@ -65,6 +65,7 @@ nlohmann::json Evolution::checkpoint() const {
                        {{"evaluations", stats_.evaluations},
                         {"evaluated", stats_.evaluated},
                         {"skipped_identical", stats_.skipped_identical},
+                        {"rejected_early", stats_.rejected_early},
                         {"computed_nodes", stats_.computed_nodes},
                         {"reused_nodes", stats_.reused_nodes}}},
                       {"islands", islands}};
@@ -113,6 +114,8 @@ void Evolution::restore(const JsonValue& j) {
   stats_.evaluations = js.require<std::int64_t>("evaluations", 0, kMaxCount);
   stats_.evaluated = js.require<std::int64_t>("evaluated", 0, kMaxCount);
   stats_.skipped_identical = js.require<std::int64_t>("skipped_identical", 0, kMaxCount);
+  // Absent from the checkpoints of earlier versions.
+  stats_.rejected_early = js.optional<std::int64_t>("rejected_early", 0, 0, kMaxCount);
   stats_.computed_nodes = js.require<std::int64_t>("computed_nodes", 0, kMaxCount);
   stats_.reused_nodes = js.require<std::int64_t>("reused_nodes", 0, kMaxCount);
   stats_.wall_seconds = elapsed_before_;

@@ -95,12 +95,25 @@ struct Evaluation {
   int active_nodes = 0;
   double validation_mcc = 0.0;      // the same score on the held-out pixels (0 without them)
   double validation_fitness = 1.0;  // 1 - validation_mcc in the sign of mcc
+  // Stopped early: the images evaluated prove that the fitness cannot reach the Acceptance asked
+  // for. Then fitness is +infinity, the other scores are those of the images evaluated, and no
+  // node output was stored.
+  bool rejected = false;
+};
+
+// What an evaluation must reach to matter (an offspring, to replace its parent): a fitness of at
+// most `fitness`, or below it when `strict`.
+struct Acceptance {
+  double fitness = 1.0;
+  bool strict = false;
 };
 
 // Evaluates a phenotype on the set. Node outputs found in `parent` (may be null) are reused;
-// every node output of this individual is stored in `out` (may be null).
+// every node output of this individual is stored in `out` (may be null). With `need`, the images
+// are evaluated one by one until their counts prove the fitness cannot meet it (then the result is
+// `rejected`); an evaluation that is not rejected is the same as without `need`.
 Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent, NodeCache* out,
-                    EvalCounters& counters);
+                    EvalCounters& counters, const Acceptance* need = nullptr);
 
 // The phenotype's output image (before the threshold) on one frame's channels.
 cv::Mat run_phenotype(const Phenotype& ph, const Channels& channels);

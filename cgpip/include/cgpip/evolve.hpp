@@ -33,6 +33,9 @@ struct EvolveConfig {
   // With select_on_heldout: stop once that choice has not changed for this many synchronisations
   // (0: never).
   int patience = 0;
+  // Stop evaluating an offspring once its first images prove it cannot replace its parent. The
+  // search is the same either way (tests compare the genomes); off only to measure or test that.
+  bool early_rejection = true;
 };
 
 // Throws InputError naming the flag when a value is out of range.
@@ -56,6 +59,7 @@ struct EvolveStats {
   std::int64_t evaluations = 0;        // individuals scored (skipped identical offspring included)
   std::int64_t evaluated = 0;          // individuals actually run on the images
   std::int64_t skipped_identical = 0;  // offspring whose active graph equals the parent's
+  std::int64_t rejected_early = 0;     // of `evaluated`: stopped once known to be worse than the parent
   std::int64_t computed_nodes = 0;
   std::int64_t reused_nodes = 0;
   double wall_seconds = 0.0;
