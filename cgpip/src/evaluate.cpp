@@ -201,17 +201,29 @@ std::vector<ClassSizes> class_sizes(const TrainingSet& set) {
   return sizes;
 }
 
-// Whether the counts of the first `done` images prove that the fitness cannot meet `need`.
-bool cannot_meet(const Acceptance& need, const std::vector<Counts>& per_image, std::size_t done,
-                 const std::vector<ClassSizes>& sizes, Pooling pooling) {
-  const std::span<const Counts> known(per_image.data(), done);
-  const std::span<const ClassSizes> remaining(sizes.data() + done, sizes.size() - done);
+// Whether the counts of the images done prove that the fitness cannot meet `need`.
+bool cannot_meet(const Acceptance& need, std::span<const Counts> known, std::span<const ClassSizes> remaining,
+                 Pooling pooling) {
   // 1 - x rounds monotonically, so this is a lower bound on the fitness as evaluate() computes it.
   const double best_reachable = fitness_from_mcc(score_bound(known, remaining, pooling));
   return need.strict ? best_reachable >= need.fitness : best_reachable > need.fitness;
 }
 
 }  // namespace
+
+std::vector<std::size_t> rejection_order(const Evaluation& parent) {
+  const std::vector<Counts>& c = parent.image_counts;
+  const double sign = parent.mcc < 0 ? -1.0 : 1.0;
+  // Images without both classes have no MCC of their own: last.
+  const auto key = [&](std::size_t i) {
+    const bool both = c[i].tp + c[i].fn > 0 && c[i].tn + c[i].fp > 0;
+    return both ? sign * mcc(c[i]) : std::numeric_limits<double>::infinity();
+  };
+  std::vector<std::size_t> order(c.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  return order;
+}
 
 Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache* parent, NodeCache* out,
                     EvalCounters& counters, const Acceptance* need) {
@@ -239,8 +251,20 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
   std::vector<std::vector<cv::Mat>> computed(n_images, std::vector<cv::Mat>(n_steps));
   std::vector<const cv::Mat*> view(n_steps, nullptr);
   std::vector<Counts> per_image(n_images), held_out(set.has_validation() ? n_images : 0);
+  // With `need`: the images in the order asked for, and for the bound the counts known so far and
+  // the sizes of the images still to do, in that order.
   const std::vector<ClassSizes> sizes = need ? class_sizes(set) : std::vector<ClassSizes>{};
-  for (std::size_t i = 0; i < n_images; ++i) {
+  const bool may_reject = !sizes.empty();
+  std::vector<std::size_t> order(n_images);
+  for (std::size_t i = 0; i < n_images; ++i) order[i] = i;
+  if (may_reject && need->order.size() == n_images) order.assign(need->order.begin(), need->order.end());
+  std::vector<Counts> known;
+  std::vector<ClassSizes> to_do;
+  if (may_reject) {
+    for (const std::size_t i : order) to_do.push_back(sizes[i]);
+  }
+  for (std::size_t t = 0; t < n_images; ++t) {
+    const std::size_t i = order[t];
     for (std::size_t j = 0; j < n_steps; ++j) {
       if (from_parent[j]) {
         view[j] = &(*from_parent[j])[i];
@@ -254,16 +278,17 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
     const cv::Mat& result = slot_image(ph.output_slot, set.inputs[i], view);
     per_image[i] = i < set.coded_masks.size() ? count_thresholded(result, ph.threshold, set.coded_masks[i])
                                               : count_thresholded(result, ph.threshold, set.masks[i]);
-    if (i + 1 < n_images && !sizes.empty() && cannot_meet(*need, per_image, i + 1, sizes, set.pooling)) {
-      Evaluation e;
-      for (std::size_t k = 0; k <= i; ++k) e.counts += per_image[k];
-      e.mcc = pooled_score(
-          std::vector<Counts>(per_image.begin(), per_image.begin() + static_cast<std::ptrdiff_t>(i + 1)),
-          set.pooling);
-      e.fitness = std::numeric_limits<double>::infinity();
-      e.active_nodes = static_cast<int>(n_steps);
-      e.rejected = true;
-      return e;
+    if (may_reject && t + 1 < n_images) {
+      known.push_back(per_image[i]);
+      if (cannot_meet(*need, known, std::span<const ClassSizes>(to_do).subspan(t + 1), set.pooling)) {
+        Evaluation e;
+        for (const Counts& c : known) e.counts += c;
+        e.mcc = pooled_score(known, set.pooling);
+        e.fitness = std::numeric_limits<double>::infinity();
+        e.active_nodes = static_cast<int>(n_steps);
+        e.rejected = true;
+        return e;
+      }
     }
     if (i < held_out.size()) held_out[i] = count_thresholded(result, ph.threshold, set.validation_masks[i]);
   }
@@ -282,6 +307,7 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
   Evaluation e;
   for (const Counts& c : per_image) e.counts += c;
   e.mcc = pooled_score(per_image, set.pooling);
+  e.image_counts = per_image;
   e.fitness = fitness_from_mcc(e.mcc);
   e.active_nodes = static_cast<int>(ph.steps.size());
   if (!held_out.empty()) {

@@ -164,6 +164,7 @@ void Evolution::run_island_generations(Island& island, int island_index, int gen
       child.phenotype = decode(child.genome);
     }
     std::vector<EvalCounters> child_counters(children.size());
+    const std::vector<std::size_t> order = rejection_order(island.parent.eval);
     tbb::parallel_for(std::size_t{0}, children.size(), [&](std::size_t k) {
       Individual& child = children[k];
       if (child.phenotype.key == island.parent.phenotype.key) {
@@ -177,7 +178,8 @@ void Evolution::run_island_generations(Island& island, int island_index, int gen
       const Evaluation& p = island.parent.eval;
       const Acceptance need{
           .fitness = p.fitness,
-          .strict = config_.parsimony && p.active_nodes < static_cast<int>(child.phenotype.steps.size())};
+          .strict = config_.parsimony && p.active_nodes < static_cast<int>(child.phenotype.steps.size()),
+          .order = order};
       auto cache = std::make_shared<NodeCache>();
       child.eval = evaluate(child.phenotype, set_, island.parent.cache.get(), cache.get(), child_counters[k],
                             config_.early_rejection ? &need : nullptr);

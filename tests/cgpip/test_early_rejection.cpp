@@ -226,7 +226,10 @@ TEST(EarlyRejection, AnEvaluationNotRejectedIsTheFullOneAndARejectedOneCannotMee
     const auto ph = cgpip::decode(cgpip::random_genome(25, rng));
     cgpip::EvalCounters counters;
     const auto full = cgpip::evaluate(ph, set, nullptr, nullptr, counters);
-    const cgpip::Acceptance need{.fitness = rng.uniform(0.0, 1.0), .strict = k % 2 == 0};
+    // Any order of the images gives the same scores; every third evaluation takes them backwards.
+    const std::vector<std::size_t> backwards{2, 1, 0};
+    cgpip::Acceptance need{.fitness = rng.uniform(0.0, 1.0), .strict = k % 2 == 0, .order = {}};
+    if (k % 3 == 0) need.order = backwards;
     cgpip::NodeCache cache;
     const auto e = cgpip::evaluate(ph, set, nullptr, &cache, counters, &need);
     if (e.rejected) {
@@ -241,6 +244,7 @@ TEST(EarlyRejection, AnEvaluationNotRejectedIsTheFullOneAndARejectedOneCannotMee
       EXPECT_EQ(e.validation_mcc, full.validation_mcc);
       EXPECT_EQ(e.counts.tp, full.counts.tp);
       EXPECT_EQ(e.counts.fp, full.counts.fp);
+      EXPECT_EQ(e.image_counts.size(), full.image_counts.size());
     }
   }
   EXPECT_GT(rejected, 0);

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <unordered_map>
 #include <vector>
 
@@ -99,6 +100,7 @@ struct Evaluation {
   // for. Then fitness is +infinity, the other scores are those of the images evaluated, and no
   // node output was stored.
   bool rejected = false;
+  std::vector<Counts> image_counts;  // each image's counts, in the set's order (empty when rejected)
 };
 
 // What an evaluation must reach to matter (an offspring, to replace its parent): a fitness of at
@@ -106,7 +108,14 @@ struct Evaluation {
 struct Acceptance {
   double fitness = 1.0;
   bool strict = false;
+  // The order to evaluate the images in (a permutation of the set's; empty: the set's order). The
+  // scores do not depend on it, only how soon a hopeless evaluation stops.
+  std::span<const std::size_t> order;
 };
+
+// The images from the parent's worst to its best (read in the sign of its score): an offspring
+// usually fails where its parent is weakest, so it is rejected after fewer images.
+std::vector<std::size_t> rejection_order(const Evaluation& parent);
 
 // Evaluates a phenotype on the set. Node outputs found in `parent` (may be null) are reused;
 // every node output of this individual is stored in `out` (may be null). With `need`, the images
