@@ -62,6 +62,9 @@ TEST_F(EvolveTool, EvolvesWritesASchemaAndAppliesIt) {
   EXPECT_LE(stats["evaluations"].get<int>(), 1500);
   EXPECT_EQ(stats["evaluations"].get<int>(),
             stats["evaluated"].get<int>() + stats["skipped_identical"].get<int>());
+  // Early rejection (issue 19) stops some of the evaluated offspring.
+  EXPECT_GE(stats["rejected_early"].get<int>(), 0);
+  EXPECT_LE(stats["rejected_early"].get<int>(), stats["evaluated"].get<int>());
   const std::string log = icv_test::slurp(dir / "run.jsonl");
   EXPECT_GE(icv_test::count_lines(log), 1);
   EXPECT_TRUE(nlohmann::json::parse(log.substr(0, log.find('\n'))).contains("best_mcc"));
