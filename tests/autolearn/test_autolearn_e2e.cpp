@@ -154,6 +154,7 @@ TEST(IcvAutolearn, BadInputIsOneLineAndExitStatus2WithNothingWritten) {
       {sim + " --out " + q(dir / "o") + " --frames 0,5", "--frames 5"},
       {sim + " --out " + q(dir / "o") + " --objects 0", "--objects"},
       {sim + " --out " + q(dir / "o") + " --segmentation regions", "--segmentation"},
+      {sim + " --out " + q(dir / "o") + " --max-overlap 1.5", "--max-overlap"},
       {"--left datadumper:" + q(dir / "nosuch") + " --right datadumper:" + q(dir / "sim/right") + " --out " +
            q(dir / "o"),
        "nosuch"},

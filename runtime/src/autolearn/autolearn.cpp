@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "choose.hpp"
+#include "icv/autolearn/checks.hpp"
 #include "icv/saliency/maps.hpp"
 
 namespace icv::autolearn {
@@ -52,6 +53,7 @@ void check(const View& view, const Options& o) {
   if (!(o.centre_prior >= 0 && o.centre_prior <= 1)) throw cgpip::InputError("--centre-prior: within 0..1");
   if (!(o.min_training_mcc >= 0 && o.min_training_mcc <= 1))
     throw cgpip::InputError("--min-mcc: within 0..1");
+  if (!(o.max_overlap >= 0 && o.max_overlap <= 1)) throw cgpip::InputError("--max-overlap: within 0..1");
   if (o.segmentation != "auto" && o.segmentation != "features" && o.segmentation != "dense")
     throw cgpip::InputError("--segmentation: auto, features or dense, not '" + o.segmentation + "'");
   cgpip::validate(o.evolve);
@@ -140,6 +142,16 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
                          static_cast<int>(std::ceil(r.width * sx)) + 1,
                          static_cast<int>(std::ceil(r.height * sy)) + 1);
     map(cells & cv::Rect(0, 0, map.cols, map.rows)) = 0.0f;
+    cv::Mat1b core;
+    cv::compare(a.segment.training_mask, 255, core, cv::CMP_EQ);
+    if (const std::string again =
+            learnt_already(core, view.left, report.objects, options.max_side, options.max_overlap);
+        !again.empty()) {
+      a.reason = "skipped: " + again;
+      say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.reason);
+      report.attempts.push_back(std::move(a));
+      continue;
+    }
 
     LearnedObject object;
     object.attempt = a.index;

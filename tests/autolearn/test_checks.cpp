@@ -1,0 +1,101 @@
+// The checks of icv/autolearn/checks.hpp (issue 20) on a random icv-sim scene (seed 101): a region
+// inside an object learnt already is that object again, by its rough mask or by what its detector
+// finds.
+#include <gtest/gtest.h>
+
+#include <icv/autolearn/checks.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tool_runner.hpp"
+
+namespace {
+
+using icv_test::run_tool;
+using icv_test::TempDir;
+namespace fs = std::filesystem;
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// Seed 101: three plain balls, a striped ball and a noise-textured cylinder on the wooden table.
+struct Scene {
+  TempDir dir;
+  Scene() {
+    const auto r = run_tool(
+        "icv-sim",
+        "--objects 5 --frames 11 --seed 101 --image-size 640x480 --out " + q(dir / "sim") + " --quiet", dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+  }
+  cv::Mat frame(int n) const {
+    return cv::imread((dir.path() / cv::format("sim/left/%08d.ppm", n)).string(), cv::IMREAD_COLOR);
+  }
+  cv::Mat1b mask(const std::string& object, int n) const {
+    const cv::Mat m =
+        cv::imread((dir.path() / cv::format("sim/masks/%s/left/%08d.png", object.c_str(), n)).string(),
+                   cv::IMREAD_GRAYSCALE);
+    cv::Mat1b out;
+    cv::compare(m, 127, out, cv::CMP_GT);
+    return out;
+  }
+};
+
+const Scene& scene() {
+  static const Scene s;  // made once for the tests of this file
+  return s;
+}
+
+constexpr int kMaxSide = 320;
+
+// A detector of `object` learnt from frame 0 with `mask` as its rough mask (255 object, 0 not).
+icv::autolearn::LearnedObject learn(const cv::Mat1b& mask, const cv::Mat1b& rough) {
+  icv::autolearn::LearnedObject o;
+  o.name = "object-01";
+  o.training.push_back({scene().frame(0), rough, "left"});
+  const std::vector<cgpip::LabelledImage> scaled{{cgpip::to_working_scale(scene().frame(0), kMaxSide),
+                                                  cgpip::mask_to_working_scale(mask, kMaxSide), "left"}};
+  cgpip::EvolveConfig config;
+  config.max_evals = 1500;
+  config.seed = 3;
+  config.threads = 1;
+  const cgpip::TrainingSet set = cgpip::make_training_set(scaled, {}, config.seed);  // outlives the run
+  cgpip::Evolution evolution(set, config);
+  evolution.run({}, nullptr);
+  o.genome = evolution.best();
+  o.evaluation = evolution.best_evaluation();
+  return o;
+}
+
+cv::Mat1b top_half(const cv::Mat1b& m) {
+  const cv::Rect box = cv::boundingRect(m);
+  cv::Mat1b out = m.clone();
+  out(cv::Rect(0, box.y + box.height / 2, m.cols, m.rows - box.y - box.height / 2)) = 0;
+  return out;
+}
+
+TEST(AutolearnChecks, ARegionInsideAnObjectLearntAlreadyIsThatObjectAgain) {
+  const cv::Mat1b ball = scene().mask("yellow_ball", 0), other = scene().mask("purple_ball", 0);
+  ASSERT_GT(cv::countNonZero(ball), 1000);
+  ASSERT_GT(cv::countNonZero(other), 1000);
+  // First a part of the ball was learnt (its top half), now the whole ball is fixated.
+  const std::vector<icv::autolearn::LearnedObject> learnt{learn(top_half(ball), top_half(ball))};
+  const std::string again = icv::autolearn::learnt_already(ball, scene().frame(0), learnt, kMaxSide, 0.5);
+  EXPECT_NE(again.find("object-01's rough mask: learnt already"), std::string::npos) << again;
+  // Another object is new; and 1 turns the check off.
+  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, kMaxSide, 0.5), "");
+  EXPECT_EQ(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, kMaxSide, 1.0), "");
+}
+
+TEST(AutolearnChecks, WhatAnEarlierDetectorFindsCountsAsThatObject) {
+  const cv::Mat1b ball = scene().mask("yellow_ball", 0), other = scene().mask("purple_ball", 0);
+  // The earlier rough mask lies elsewhere (nothing in common with the ball): only its detector,
+  // learnt on the whole ball, can tell that the ball was learnt already.
+  const cv::Mat1b elsewhere(ball.size(), uchar{0});
+  const std::vector<icv::autolearn::LearnedObject> learnt{learn(ball, elsewhere)};
+  ASSERT_GT(std::abs(learnt[0].evaluation.mcc), 0.7) << "a detector of the ball";
+  const std::string again =
+      icv::autolearn::learnt_already(top_half(ball), scene().frame(0), learnt, kMaxSide, 0.5);
+  EXPECT_NE(again.find("what object-01's detector finds: learnt already"), std::string::npos) << again;
+  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, kMaxSide, 0.5), "");
+}
+
+}  // namespace
