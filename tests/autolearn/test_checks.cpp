@@ -85,17 +85,29 @@ TEST(AutolearnChecks, ARegionInsideAnObjectLearntAlreadyIsThatObjectAgain) {
   EXPECT_EQ(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, kMaxSide, 1.0), "");
 }
 
-TEST(AutolearnChecks, WhatAnEarlierDetectorFindsCountsAsThatObject) {
+TEST(AutolearnChecks, WhatAnEarlierDetectorFindsAroundItsRoughMaskCountsAsThatObject) {
   const cv::Mat1b ball = scene().mask("yellow_ball", 0), other = scene().mask("purple_ball", 0);
-  // The earlier rough mask lies elsewhere (nothing in common with the ball): only its detector,
-  // learnt on the whole ball, can tell that the ball was learnt already.
-  const cv::Mat1b elsewhere(ball.size(), uchar{0});
-  const std::vector<icv::autolearn::LearnedObject> learnt{learn(ball, elsewhere)};
+  // The top half of the ball was learnt, by a detector that finds the whole ball; the bottom half
+  // shares nothing with that rough mask, but lies in the detector's blob around it.
+  const std::vector<icv::autolearn::LearnedObject> learnt{learn(ball, top_half(ball))};
   ASSERT_GT(std::abs(learnt[0].evaluation.mcc), 0.7) << "a detector of the ball";
-  const std::string again =
-      icv::autolearn::learnt_already(top_half(ball), scene().frame(0), learnt, kMaxSide, 0.5);
+  cv::Mat1b bottom;
+  cv::subtract(ball, top_half(ball), bottom);
+  const std::string again = icv::autolearn::learnt_already(bottom, scene().frame(0), learnt, kMaxSide, 0.5);
   EXPECT_NE(again.find("what object-01's detector finds: learnt already"), std::string::npos) << again;
   EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, kMaxSide, 0.5), "");
+}
+
+TEST(AutolearnChecks, AnotherObjectAnEarlierDetectorAlsoFiresOnIsNew) {
+  const cv::Mat1b ball = scene().mask("yellow_ball", 0), other = scene().mask("purple_ball", 0);
+  // A detector that finds both balls, learnt from the yellow one's rough mask: the purple ball is a
+  // blob of its own, away from that mask, and is learnt as an object of its own.
+  cv::Mat1b both;
+  cv::bitwise_or(ball, other, both);
+  const std::vector<icv::autolearn::LearnedObject> learnt{learn(both, ball)};
+  ASSERT_GT(std::abs(learnt[0].evaluation.mcc), 0.7) << "a detector of both balls";
+  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, kMaxSide, 0.5), "");
+  EXPECT_NE(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, kMaxSide, 0.5), "");
 }
 
 }  // namespace

@@ -43,8 +43,9 @@ struct Options {
   // the function set can separate (a shadow, a patch of table), and a weak detector is worse than none.
   double min_training_mcc = 0.7;
   // A region more than this share of which (of the smaller of the two) lies in an earlier object's
-  // rough mask, or in what that object's detector finds in the first view, is that object again (a
-  // part, then the whole): skipped. 1 turns the check off.
+  // rough mask, or more than this share of which lies in the blobs that object's detector finds in
+  // the first view touching that mask, is that object again (a part, then the whole): skipped. 1
+  // turns the check off.
   double max_overlap = 0.5;
   Options();
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "cgpip/evaluate.hpp"
 
@@ -14,6 +15,26 @@ double overlap(const cv::Mat& a, const cv::Mat& b) {
   const double na = cv::countNonZero(a), nb = cv::countNonZero(b);
   if (na <= 0 || nb <= 0) return 0.0;
   return cv::countNonZero(a & b) / std::min(na, nb);
+}
+
+// The 8-connected blobs of `mask` that share a pixel with `seed`.
+cv::Mat blobs_touching(const cv::Mat& mask, const cv::Mat& seed) {
+  cv::Mat labels;
+  const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<uchar> keep(static_cast<std::size_t>(n), 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const uchar* s = seed.ptr<uchar>(y);
+    for (int x = 0; x < labels.cols; ++x)
+      if (s[x] && l[x] > 0) keep[static_cast<std::size_t>(l[x])] = 255;
+  }
+  cv::Mat out(mask.size(), CV_8U);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uchar* o = out.ptr<uchar>(y);
+    for (int x = 0; x < labels.cols; ++x) o[x] = keep[static_cast<std::size_t>(l[x])];
+  }
+  return out;
 }
 
 }  // namespace
@@ -29,14 +50,17 @@ std::string learnt_already(const cv::Mat1b& object, const cv::Mat& image,
                         o.name.c_str());
     }
     // The earlier region may have been a part of the object (a lid, one face of a box) whose
-    // detector finds the whole; or the whole, of which this is a part.
+    // detector finds the whole. Only its blobs that touch its rough mask count: a blob elsewhere
+    // is another object it also fires on, not this one.
     cgpip::LoadedGenome filter;
     filter.genome = o.genome;
     filter.max_side = max_side;
     filter.mcc = o.evaluation.mcc;
-    const cv::Mat found = cgpip::apply_filter(filter, image) > 0;
-    if (const double share = overlap(object, found); share > max_overlap) {
-      return cv::format("%.0f%% of the smaller lies in what %s's detector finds: learnt already", 100 * share,
+    const cv::Mat found = blobs_touching(cgpip::apply_filter(filter, image) > 0, rough);
+    const double object_px = cv::countNonZero(object);
+    if (const double share = object_px > 0 ? cv::countNonZero(object & found) / object_px : 0.0;
+        share > max_overlap) {
+      return cv::format("%.0f%% of it lies in what %s's detector finds: learnt already", 100 * share,
                         o.name.c_str());
     }
   }
