@@ -102,7 +102,7 @@ void add_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option("--max-overlap", o.max_overlap,
                  "Skip a region that shares more than this (of the smaller) with an object learnt already: "
-                 "its rough mask or what its detector finds (0..1; 1: off)")
+                 "its rough mask or its detector's blobs around it (0..1, e.g. 0.5; 1: off)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--centre-prior", o.centre_prior, "Weight of a centre prior on the saliency (0..1)")

@@ -45,8 +45,9 @@ struct Options {
   // A region more than this share of which (of the smaller of the two) lies in an earlier object's
   // rough mask, or more than this share of which lies in the blobs that object's detector finds in
   // the first view touching that mask, is that object again (a part, then the whole): skipped. 1
-  // turns the check off.
-  double max_overlap = 0.5;
+  // turns the check off: the default, since keeping the first of the two (often the part) cost a
+  // good detector on the random-scene benchmark (docs/benchmarks.md, "An object learnt once").
+  double max_overlap = 1.0;
   Options();
 };
 

@@ -144,9 +144,12 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     map(cells & cv::Rect(0, 0, map.cols, map.rows)) = 0.0f;
     cv::Mat1b core;
     cv::compare(a.segment.training_mask, 255, core, cv::CMP_EQ);
-    if (const std::string again =
-            learnt_already(core, view.left, report.objects, options.max_side, options.max_overlap);
-        !again.empty()) {
+    // Off (1) by default: no earlier detector is run then.
+    const std::string again =
+        options.max_overlap < 1.0
+            ? learnt_already(core, view.left, report.objects, options.max_side, options.max_overlap)
+            : std::string();
+    if (!again.empty()) {
       a.reason = "skipped: " + again;
       say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.reason);
       report.attempts.push_back(std::move(a));
