@@ -285,8 +285,15 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
       }
     }
     const cv::Mat& result = slot_image(ph.output_slot, set.inputs[i], view);
-    per_image[i] = i < set.coded_masks.size() ? count_thresholded(result, ph.threshold, set.coded_masks[i])
-                                              : count_thresholded(result, ph.threshold, set.masks[i]);
+    // The held-out count rides along with the training one (the same bits); unused if rejected.
+    const bool with_held_out = i < held_out.size() && i < set.coded_masks.size();
+    if (with_held_out) {
+      count_thresholded(result, ph.threshold, set.coded_masks[i], set.validation_masks[i], per_image[i],
+                        held_out[i]);
+    } else {
+      per_image[i] = i < set.coded_masks.size() ? count_thresholded(result, ph.threshold, set.coded_masks[i])
+                                                : count_thresholded(result, ph.threshold, set.masks[i]);
+    }
     if (may_reject && t + 1 < n_images) {
       known.push_back(per_image[i]);
       if (cannot_meet(*need, known, std::span<const ClassSizes>(to_do).subspan(t + 1), set.pooling)) {
@@ -299,7 +306,8 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
         return e;
       }
     }
-    if (i < held_out.size()) held_out[i] = count_thresholded(result, ph.threshold, set.validation_masks[i]);
+    if (i < held_out.size() && !with_held_out)
+      held_out[i] = count_thresholded(result, ph.threshold, set.validation_masks[i]);
   }
   if (out) {
     for (std::size_t j = 0; j < n_steps; ++j) {

@@ -74,13 +74,28 @@ std::uint64_t above_bits_scalar(const float* v, int n, float threshold) {
   return bits;
 }
 
-// Object and background pixels above the threshold in one row: the row as bits (64 values a
-// word), AND the mask's bits, count.
-using RowCounter = void (*)(const float*, int, float, const std::uint64_t*, const std::uint64_t*,
-                            std::int64_t&, std::int64_t&);
+// Object and background pixels above the threshold in one row against N coded masks (the
+// training mask, and the held-out one: the row is compared and packed into bits once for both).
+// `ob[m]` / `bg[m]` point to mask m's words for the row; tp[m] / fp[m] accumulate.
+template <int N>
+struct RowMasks {
+  const std::uint64_t* ob[N];
+  const std::uint64_t* bg[N];
+};
+template <int N>
+using RowCounter = void (*)(const float*, int, float, const RowMasks<N>&, std::int64_t*, std::int64_t*);
 
-void count_row_generic(const float* v, int cols, float threshold, const std::uint64_t* ob,
-                       const std::uint64_t* bg, std::int64_t& tp, std::int64_t& fp) {
+template <int N>
+void add_word(std::uint64_t bits, int k, const RowMasks<N>& m, std::int64_t* tp, std::int64_t* fp) {
+  for (int j = 0; j < N; ++j) {
+    tp[j] += std::popcount(bits & m.ob[j][k]);
+    fp[j] += std::popcount(bits & m.bg[j][k]);
+  }
+}
+
+template <int N>
+void count_row_generic(const float* v, int cols, float threshold, const RowMasks<N>& m, std::int64_t* tp,
+                       std::int64_t* fp) {
   int k = 0;
 #if defined(__SSE2__)
   // cmpps "greater than" is ordered: false for NaN, like the scalar `>`.
@@ -91,21 +106,17 @@ void count_row_generic(const float* v, int cols, float threshold, const std::uin
     for (int i = 0; i < 16; ++i)
       bits |= static_cast<std::uint64_t>(_mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(p + 4 * i), t)))
               << (4 * i);
-    tp += std::popcount(bits & ob[k]);
-    fp += std::popcount(bits & bg[k]);
+    add_word<N>(bits, k, m, tp, fp);
   }
 #endif
-  for (; 64 * k < cols; ++k) {
-    const std::uint64_t bits = above_bits_scalar(v + 64 * k, std::min(64, cols - 64 * k), threshold);
-    tp += std::popcount(bits & ob[k]);
-    fp += std::popcount(bits & bg[k]);
-  }
+  for (; 64 * k < cols; ++k)
+    add_word<N>(above_bits_scalar(v + 64 * k, std::min(64, cols - 64 * k), threshold), k, m, tp, fp);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
+template <int N>
 [[gnu::target("avx2,popcnt")]] void count_row_avx2(const float* v, int cols, float threshold,
-                                                   const std::uint64_t* ob, const std::uint64_t* bg,
-                                                   std::int64_t& tp, std::int64_t& fp) {
+                                                   const RowMasks<N>& m, std::int64_t* tp, std::int64_t* fp) {
   const __m256 t = _mm256_set1_ps(threshold);
   int k = 0;
   for (; 64 * (k + 1) <= cols; ++k) {
@@ -115,41 +126,67 @@ void count_row_generic(const float* v, int cols, float threshold, const std::uin
       const __m256 above = _mm256_cmp_ps(_mm256_loadu_ps(p + 8 * i), t, _CMP_GT_OQ);
       bits |= static_cast<std::uint64_t>(_mm256_movemask_ps(above)) << (8 * i);
     }
-    tp += static_cast<std::int64_t>(_mm_popcnt_u64(bits & ob[k]));
-    fp += static_cast<std::int64_t>(_mm_popcnt_u64(bits & bg[k]));
+    for (int j = 0; j < N; ++j) {
+      tp[j] += static_cast<std::int64_t>(_mm_popcnt_u64(bits & m.ob[j][k]));
+      fp[j] += static_cast<std::int64_t>(_mm_popcnt_u64(bits & m.bg[j][k]));
+    }
   }
   for (; 64 * k < cols; ++k) {
     const std::uint64_t bits = above_bits_scalar(v + 64 * k, std::min(64, cols - 64 * k), threshold);
-    tp += static_cast<std::int64_t>(_mm_popcnt_u64(bits & ob[k]));
-    fp += static_cast<std::int64_t>(_mm_popcnt_u64(bits & bg[k]));
+    for (int j = 0; j < N; ++j) {
+      tp[j] += static_cast<std::int64_t>(_mm_popcnt_u64(bits & m.ob[j][k]));
+      fp[j] += static_cast<std::int64_t>(_mm_popcnt_u64(bits & m.bg[j][k]));
+    }
   }
 }
 #endif
 
-RowCounter row_counter() {
+template <int N>
+RowCounter<N> row_counter() {
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt")) return count_row_avx2;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt")) return count_row_avx2<N>;
 #endif
-  return count_row_generic;
+  return count_row_generic<N>;
+}
+
+template <int N>
+void count_masks(const cv::Mat& values, float threshold, const CodedMask* const* masks, Counts* out) {
+  for (int j = 0; j < N; ++j) CV_Assert(values.type() == CV_32FC1 && values.size() == masks[j]->size);
+  static const RowCounter<N> count_row_fn = row_counter<N>();
+  std::int64_t tp[N] = {}, fp[N] = {};
+  RowMasks<N> m{};
+  for (int y = 0; y < values.rows; ++y) {
+    for (int j = 0; j < N; ++j) {
+      const std::size_t offset = static_cast<std::size_t>(y) * masks[j]->words_per_row;
+      m.ob[j] = masks[j]->object_bits.data() + offset;
+      m.bg[j] = masks[j]->background_bits.data() + offset;
+    }
+    count_row_fn(values.ptr<float>(y), values.cols, threshold, m, tp, fp);
+  }
+  for (int j = 0; j < N; ++j) {
+    out[j].tp = tp[j];
+    out[j].fn = masks[j]->objects - tp[j];
+    out[j].fp = fp[j];
+    out[j].tn = masks[j]->background - fp[j];
+  }
 }
 
 }  // namespace
 
 Counts count_thresholded(const cv::Mat& values, float threshold, const CodedMask& mask) {
-  CV_Assert(values.type() == CV_32FC1 && values.size() == mask.size);
-  static const RowCounter count_row_fn = row_counter();
-  std::int64_t tp = 0, fp = 0;
-  for (int y = 0; y < values.rows; ++y) {
-    const std::size_t offset = static_cast<std::size_t>(y) * mask.words_per_row;
-    count_row_fn(values.ptr<float>(y), values.cols, threshold, mask.object_bits.data() + offset,
-                 mask.background_bits.data() + offset, tp, fp);
-  }
-  Counts counts;
-  counts.tp = tp;
-  counts.fn = mask.objects - tp;
-  counts.fp = fp;
-  counts.tn = mask.background - fp;
-  return counts;
+  const CodedMask* masks[1] = {&mask};
+  Counts c;
+  count_masks<1>(values, threshold, masks, &c);
+  return c;
+}
+
+void count_thresholded(const cv::Mat& values, float threshold, const CodedMask& first,
+                       const CodedMask& second, Counts& first_counts, Counts& second_counts) {
+  const CodedMask* masks[2] = {&first, &second};
+  Counts c[2];
+  count_masks<2>(values, threshold, masks, c);
+  first_counts = c[0];
+  second_counts = c[1];
 }
 
 Counts count_binary(const cv::Mat& prediction8, const cv::Mat& mask8) {

@@ -122,18 +122,18 @@ Mat k_div(const Mat& a, const Mat& b, const Params&) {
   }
   return out;
 }
-// Halves first so the sum cannot overflow.
+// Halves first so the sum cannot overflow (nor leave the inputs' range: no clamp).
 Mat k_avg(const Mat& a, const Mat& b, const Params&) {
-  return map2(a, b, [](float x, float y) { return 0.5f * x + 0.5f * y; });
+  return map2<false>(a, b, [](float x, float y) { return 0.5f * x + 0.5f * y; });
 }
 Mat k_absdiff(const Mat& a, const Mat& b, const Params&) {
   return map2(a, b, [](float x, float y) { return std::abs(x - y); });
 }
 Mat k_min(const Mat& a, const Mat& b, const Params&) {
-  return map2(a, b, [](float x, float y) { return y < x ? y : x; });
+  return map2<false>(a, b, [](float x, float y) { return y < x ? y : x; });
 }
 Mat k_max(const Mat& a, const Mat& b, const Params&) {
-  return map2(a, b, [](float x, float y) { return y > x ? y : x; });
+  return map2<false>(a, b, [](float x, float y) { return y > x ? y : x; });
 }
 
 // ---- arithmetic with p0 ----
@@ -152,24 +152,24 @@ Mat k_mulc(const Mat& a, const Mat&, const Params& p) {
 }
 Mat k_minc(const Mat& a, const Mat&, const Params& p) {
   const float c = real_param(p.p0);
-  return map1(a, [c](float x) { return c < x ? c : x; });
+  return map1<false>(a, [c](float x) { return c < x ? c : x; });
 }
 Mat k_maxc(const Mat& a, const Mat&, const Params& p) {
   const float c = real_param(p.p0);
-  return map1(a, [c](float x) { return c > x ? c : x; });
+  return map1<false>(a, [c](float x) { return c > x ? c : x; });
 }
 
 // ---- pointwise maths (cv::log / cv::exp are vectorised and deterministic) ----
 
 Mat k_log(const Mat& a, const Mat&, const Params&) {
-  Mat t = map1(a, [](float x) { return 1.0f + std::abs(x); });
+  Mat t = map1<false>(a, [](float x) { return 1.0f + std::abs(x); });
   Mat out;
   cv::log(t, out);
   return out;  // log(1 + |x|) of a clamped value is finite and <= 21
 }
 
 Mat k_exp(const Mat& a, const Mat&, const Params&) {
-  Mat t = map1(a, [](float x) { return std::clamp(x, -87.0f, 20.0f); });
+  Mat t = map1<false>(a, [](float x) { return std::clamp(x, -87.0f, 20.0f); });
   Mat out;
   cv::exp(t, out);
   return out;  // at most e^20 ~ 4.9e8
@@ -177,7 +177,7 @@ Mat k_exp(const Mat& a, const Mat&, const Params&) {
 
 // std::sqrt in a loop does not vectorise (errno); cv::sqrt does.
 Mat k_sqrt(const Mat& a, const Mat&, const Params&) {
-  Mat t = map1(a, [](float x) { return std::abs(x); });
+  Mat t = map1<false>(a, [](float x) { return std::abs(x); });
   cv::sqrt(t, t);
   return t;
 }
@@ -191,7 +191,7 @@ Mat k_pow(const Mat& a, const Mat&, const Params& p) {
   const double e = std::clamp(static_cast<double>(real_param(p.p0)) / 64.0, -4.0, 4.0);
   // A negative exponent gets a base of at least 1e-3, so 0^e stays finite.
   const float lo = e < 0.0 ? 1e-3f : 0.0f;
-  Mat t = map1(a, [lo](float x) { return std::max(std::abs(x), lo); });
+  Mat t = map1<false>(a, [lo](float x) { return std::max(std::abs(x), lo); });
   Mat out;
   cv::pow(t, e, out);
   sanitize(out);
@@ -199,7 +199,7 @@ Mat k_pow(const Mat& a, const Mat&, const Params& p) {
 }
 
 Mat k_abs(const Mat& a, const Mat&, const Params&) {
-  return map1(a, [](float x) { return std::abs(x); });
+  return map1<false>(a, [](float x) { return std::abs(x); });
 }
 Mat k_invert(const Mat& a, const Mat&, const Params&) {
   return map1(a, [](float x) { return 255.0f - x; });
@@ -208,7 +208,7 @@ Mat k_square(const Mat& a, const Mat&, const Params&) {
   return map1(a, [](float x) { return x * x; });
 }
 Mat k_clamp(const Mat& a, const Mat&, const Params&) {
-  return map1(a, [](float x) {
+  return map1<false>(a, [](float x) {
     x = x < 0.0f ? 0.0f : x;
     return x > 255.0f ? 255.0f : x;
   });
@@ -217,25 +217,25 @@ Mat k_clamp(const Mat& a, const Mat&, const Params&) {
 Mat k_sigmoid(const Mat& a, const Mat&, const Params& p) {
   const float c = real_param(p.p0);
   const float inv_s = -1.0f / static_cast<float>(2 * iterations_or_half(p.p1));
-  Mat t = map1(a, [c, inv_s](float x) { return std::clamp((x - c) * inv_s, -87.0f, 87.0f); });
+  Mat t = map1<false>(a, [c, inv_s](float x) { return std::clamp((x - c) * inv_s, -87.0f, 87.0f); });
   cv::exp(t, t);  // t is ours: in place is fine
-  return map1(t, [](float x) { return 255.0f / (1.0f + x); });
+  return map1<false>(t, [](float x) { return 255.0f / (1.0f + x); });
 }
 
 // ---- global thresholds ----
 
 Mat k_threshold(const Mat& a, const Mat&, const Params& p) {
   const float c = real_param(p.p0);
-  return map1(a, [c](float x) { return x > c ? 255.0f : 0.0f; });
+  return map1<false>(a, [c](float x) { return x > c ? 255.0f : 0.0f; });
 }
 Mat k_threshold_inv(const Mat& a, const Mat&, const Params& p) {
   const float c = real_param(p.p0);
-  return map1(a, [c](float x) { return x > c ? 0.0f : 255.0f; });
+  return map1<false>(a, [c](float x) { return x > c ? 0.0f : 255.0f; });
 }
 Mat k_in_range(const Mat& a, const Mat&, const Params& p) {
   const float c = real_param(p.p0);
   const float w = 8.0f * static_cast<float>(std::abs(int_param(p.p1)) + 1);
-  return map1(a, [c, w](float x) { return std::abs(x - c) <= w ? 255.0f : 0.0f; });
+  return map1<false>(a, [c, w](float x) { return std::abs(x - c) <= w ? 255.0f : 0.0f; });
 }
 
 // ---- global statistics ----
@@ -265,7 +265,8 @@ Mat k_normalise(const Mat& a, const Mat&, const Params&) {
   const double range = hi - lo;
   if (!(range > 0.0) || !std::isfinite(range)) return Mat::zeros(a.size(), CV_32FC1);
   const double scale = 255.0 / range;
-  return map1(a, [lo, scale](float x) { return static_cast<float>((static_cast<double>(x) - lo) * scale); });
+  return map1<false>(
+      a, [lo, scale](float x) { return static_cast<float>((static_cast<double>(x) - lo) * scale); });
 }
 
 }  // namespace cgpip::detail

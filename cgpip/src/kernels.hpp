@@ -46,8 +46,10 @@ void clamp_span(float* d, int n);
 // while it is still in L1: two tight vectorised loops instead of one fused, select-heavy one.
 inline constexpr int kBlock = 1024;
 
-// out[i] = clampf(f(a[i])), into a new continuous image.
-template <class F>
+// out[i] = f(a[i]) (Clamp: then clampf), into a new continuous image. Without the clamp only for
+// an f whose result is an input, a constant in range or a mean of inputs: with every input finite
+// and within +-kLimit (the output policy) the clamp would return it unchanged, -0 included.
+template <bool Clamp = true, class F>
 cv::Mat map1(const cv::Mat& a, F f) {
   cv::Mat out(a.size(), CV_32FC1);
   const bool flat = a.isContinuous();
@@ -59,14 +61,14 @@ cv::Mat map1(const cv::Mat& a, F f) {
     for (int x0 = 0; x0 < cols; x0 += kBlock) {
       const int n = std::min(kBlock, cols - x0);
       for (int x = x0; x < x0 + n; ++x) d[x] = f(s[x]);
-      clamp_span(d + x0, n);
+      if constexpr (Clamp) clamp_span(d + x0, n);
     }
   }
   return out;
 }
 
-// out[i] = clampf(f(a[i], b[i])), into a new continuous image.
-template <class F>
+// out[i] = f(a[i], b[i]) (Clamp: then clampf, as map1), into a new continuous image.
+template <bool Clamp = true, class F>
 cv::Mat map2(const cv::Mat& a, const cv::Mat& b, F f) {
   cv::Mat out(a.size(), CV_32FC1);
   const bool flat = a.isContinuous() && b.isContinuous();
@@ -79,7 +81,7 @@ cv::Mat map2(const cv::Mat& a, const cv::Mat& b, F f) {
     for (int x0 = 0; x0 < cols; x0 += kBlock) {
       const int n = std::min(kBlock, cols - x0);
       for (int x = x0; x < x0 + n; ++x) d[x] = f(s[x], t[x]);
-      clamp_span(d + x0, n);
+      if constexpr (Clamp) clamp_span(d + x0, n);
     }
   }
   return out;

@@ -74,6 +74,40 @@ TEST(Counts, CodedMaskGivesTheSameCounts) {
   EXPECT_EQ(c.tn, 60 * 13);
 }
 
+// The evaluator counts the training and the held-out mask in one pass: the same counts as two.
+TEST(Counts, TwoCodedMasksInOnePassGiveTheSameCounts) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> value(0.0f, 255.0f);
+  std::uniform_int_distribution<int> label(0, 9);
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(1, 77), cv::Size(77, 1), cv::Size(63, 2),
+                              cv::Size(64, 3), cv::Size(65, 5), cv::Size(129, 7), cv::Size(321, 241)}) {
+    cv::Mat values(size, CV_32FC1), first(size, CV_8UC1), second(size, CV_8UC1);
+    for (int y = 0; y < size.height; ++y)
+      for (int x = 0; x < size.width; ++x) {
+        values.at<float>(y, x) = value(rng);
+        const int l = label(rng);
+        first.at<unsigned char>(y, x) = static_cast<unsigned char>(l < 4 ? 0 : (l < 8 ? 255 : 128));
+        second.at<unsigned char>(y, x) =
+            static_cast<unsigned char>(l % 3 == 0 ? 0 : (l % 3 == 1 ? 255 : 128));
+      }
+    const cgpip::CodedMask a = cgpip::code_mask(first), b = cgpip::code_mask(second);
+    for (const float t : {-1.0f, 0.0f, 100.0f, 127.5f, 255.0f}) {
+      cgpip::Counts got_a, got_b;
+      cgpip::count_thresholded(values, t, a, b, got_a, got_b);
+      const cgpip::Counts want_a = cgpip::count_thresholded(values, t, a);
+      const cgpip::Counts want_b = cgpip::count_thresholded(values, t, b);
+      EXPECT_EQ(got_a.tp, want_a.tp) << size << " t=" << t;
+      EXPECT_EQ(got_a.fp, want_a.fp) << size << " t=" << t;
+      EXPECT_EQ(got_a.tn, want_a.tn) << size << " t=" << t;
+      EXPECT_EQ(got_a.fn, want_a.fn) << size << " t=" << t;
+      EXPECT_EQ(got_b.tp, want_b.tp) << size << " t=" << t;
+      EXPECT_EQ(got_b.fp, want_b.fp) << size << " t=" << t;
+      EXPECT_EQ(got_b.tn, want_b.tn) << size << " t=" << t;
+      EXPECT_EQ(got_b.fn, want_b.fn) << size << " t=" << t;
+    }
+  }
+}
+
 TEST(Counts, ThresholdIsStrict) {
   cv::Mat values = (cv::Mat_<float>(1, 2) << 100.0f, 100.5f);
   cv::Mat mask = (cv::Mat_<unsigned char>(1, 2) << 255, 255);

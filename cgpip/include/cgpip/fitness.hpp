@@ -52,6 +52,11 @@ CodedMask code_mask(const cv::Mat& mask8);
 // The same counts as count_thresholded(values, threshold, mask8) for the mask `mask` was made of.
 Counts count_thresholded(const cv::Mat& values, float threshold, const CodedMask& mask);
 
+// Both counts of count_thresholded against two masks of the values' size (training and held-out
+// pixels) in one pass: the thresholded row is packed into bits once.
+void count_thresholded(const cv::Mat& values, float threshold, const CodedMask& first,
+                       const CodedMask& second, Counts& first_counts, Counts& second_counts);
+
 // Counts of a binary 8-bit prediction (non-zero = object) against a mask.
 Counts count_binary(const cv::Mat& prediction8, const cv::Mat& mask8);
 
