@@ -45,6 +45,11 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)
+# Optional: cgpip-evolve --mpi and cgpip-bench suite --mpi (issue 16). Without it they say so.
+option(ICV_MPI "Build the MPI ranks' process group when MPI is found" ON)
+if(ICV_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
 
 # TBB's scalable allocator replaces malloc in the tools and benchmarks: the evaluator allocates and
 # frees many frame-sized images a second, and glibc returns them to the OS and page-faults them in
@@ -62,6 +67,7 @@ add_subdirectory(hardware)
 add_subdirectory(runtime)
 add_subdirectory(codegen)
 add_subdirectory(datasets)
+add_subdirectory(mpi)
 add_subdirectory(tools)
 include(cmake/icvision-install.cmake)
 

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-dev libcli11-dev \
-        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev chromium ccache stress-ng
+        nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev chromium ccache stress-ng
 DEMO := out/demo
 # The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
 UNIT_TESTS := test_cgpip test_json test_runtime test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency

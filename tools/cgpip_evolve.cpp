@@ -11,6 +11,7 @@
 #include "cgpip/estimate.hpp"
 #include "cgpip/functions.hpp"
 #include "common/cli.hpp"
+#include "common/mpi_option.hpp"
 #include "common/training_flags.hpp"
 
 namespace {
@@ -103,7 +104,9 @@ std::optional<double> tiles_mcc(const cgpip::CommitteeEvolution& evolution,
 }  // namespace
 
 int main(int argc, char** argv) {
+  icv_tools::MpiOption mpi(argc, argv);
   CLI::App app{"Evolve an image filter that finds an object, from labelled images (CGP-IP)."};
+  mpi.add_to(app);
   icv_tools::TrainingFlags training;
   training.add_to(app);
   cgpip::EvolveConfig config;
@@ -197,43 +200,63 @@ int main(int argc, char** argv) {
   app.add_flag("--list-functions", list, "Print the function table and exit");
   app.add_flag("--json", list_json, "With --list-functions: print it as JSON");
 
-  return icv_tools::run_tool("cgpip-evolve", app, argc, argv, [&]() -> int {
+  return mpi.finish(icv_tools::run_tool("cgpip-evolve", app, argc, argv, [&]() -> int {
     if (list) return list_functions(list_json);
-    if (list_json) throw cgpip::InputError("--json goes with --list-functions");
-    if (out_file.empty()) throw cgpip::InputError("--out is required (where to write the best genome)");
-    config.parsimony = !no_parsimony;
-    const cgpip::Pooling pool = cgpip::pooling_from_string(pooling, "--pooling");
-    cgpip::validate(holdout);
-    committee.shape = cgpip::shape_mode_from_string(shape, "--shape");
-    cgpip::validate(committee);
-    if (config.select_on_heldout && holdout.share <= 0)
-      throw cgpip::InputError("--select-on-heldout needs held-out pixels (--holdout > 0)");
-    if (config.patience > 0 && !config.select_on_heldout)
-      throw cgpip::InputError("--patience needs --select-on-heldout");
-    config.max_evals = max_evals;
-    config.time_budget = time_budget >= 0 ? time_budget : (max_evals >= 0 ? 0.0 : 60.0);
-    cgpip::validate(config);
+    mpi.require();
+    // Only rank 0 writes and speaks; every rank runs the same search.
+    const bool writes = mpi.writes();
+    quiet = quiet || !writes;
+    config.group = mpi.group();
+    std::vector<cgpip::LabelledImage> images;
+    std::optional<cgpip::TrainingSet> set_storage;
+    cgpip::LeaveOneOutPlan plan;
+    cgpip::EvolveConfig main_config;
+    std::unique_ptr<cgpip::CommitteeEvolution> evolution_storage;
+    cgpip::Pooling pool = cgpip::kDefaultPooling;
+    // Every rank checks; the first failure is told by rank 0 and all exit 2 before any work.
+    mpi.agree([&] {
+      if (list_json) throw cgpip::InputError("--json goes with --list-functions");
+      if (out_file.empty()) throw cgpip::InputError("--out is required (where to write the best genome)");
+      config.parsimony = !no_parsimony;
+      pool = cgpip::pooling_from_string(pooling, "--pooling");
+      cgpip::validate(holdout);
+      committee.shape = cgpip::shape_mode_from_string(shape, "--shape");
+      cgpip::validate(committee);
+      if (config.select_on_heldout && holdout.share <= 0)
+        throw cgpip::InputError("--select-on-heldout needs held-out pixels (--holdout > 0)");
+      if (config.patience > 0 && !config.select_on_heldout)
+        throw cgpip::InputError("--patience needs --select-on-heldout");
+      config.max_evals = max_evals;
+      config.time_budget = time_budget >= 0 ? time_budget : (max_evals >= 0 ? 0.0 : 60.0);
+      cgpip::validate(config);
 
-    // Everything the user can get wrong is checked before the run starts.
-    icv_tools::require_writable_file(out_file, "--out");
-    if (!log_file.empty()) icv_tools::require_writable_file(log_file, "--log");
-    if (!stats_file.empty()) icv_tools::require_writable_file(stats_file, "--stats");
-    if (!checkpoint_file.empty()) icv_tools::require_writable_file(checkpoint_file, "--checkpoint");
-    const auto images = training.load();
-    const cgpip::TrainingSet set = cgpip::make_training_set(images, augment, config.seed, holdout, pool);
-    // The budget is the whole run's: the leave-one-out runs take their share of it.
-    const cgpip::LeaveOneOutPlan plan = cgpip::plan_leave_one_out(images, leave_one_out);
-    const cgpip::EvolveConfig main_config = plan.main_config(config);
-    cgpip::CommitteeEvolution evolution(set, main_config, committee);
-    if (!resume_file.empty())
-      evolution.restore(cgpip::read_json_file(resume_file, "--resume"), "--resume '" + resume_file + "'");
+      // Everything the user can get wrong is checked before the run starts.
+      if (writes) {
+        icv_tools::require_writable_file(out_file, "--out");
+        if (!log_file.empty()) icv_tools::require_writable_file(log_file, "--log");
+        if (!stats_file.empty()) icv_tools::require_writable_file(stats_file, "--stats");
+        if (!checkpoint_file.empty()) icv_tools::require_writable_file(checkpoint_file, "--checkpoint");
+      }
+      images = training.load();
+      set_storage.emplace(cgpip::make_training_set(images, augment, config.seed, holdout, pool));
+      // The budget is the whole run's: the leave-one-out runs take their share of it.
+      plan = cgpip::plan_leave_one_out(images, leave_one_out);
+      main_config = plan.main_config(config);
+      evolution_storage = std::make_unique<cgpip::CommitteeEvolution>(*set_storage, main_config, committee);
+      if (!resume_file.empty())
+        evolution_storage->restore(cgpip::read_json_file(resume_file, "--resume"),
+                                   "--resume '" + resume_file + "'");
+    });
+    cgpip::CommitteeEvolution& evolution = *evolution_storage;
 
     std::ofstream log;
-    if (!log_file.empty()) {
+    if (!log_file.empty() && writes) {
       log.open(log_file, resume_file.empty() ? std::ios::trunc : std::ios::app);
       if (!log) throw cgpip::InputError("--log '" + log_file + "': cannot open for writing");
     }
     std::signal(SIGINT, on_sigint);
+    // mpirun passes Ctrl-C on to the ranks as SIGTERM.
+    if (config.group) std::signal(SIGTERM, on_sigint);
     ProgressLine progress(!quiet && icv_tools::stderr_is_terminal());
     const cgpip::StopReason reason = evolution.run(
         [&](int member, const cgpip::SyncRecord& r) {
@@ -250,7 +273,7 @@ int main(int argc, char** argv) {
             if (committee.members > 1) line["member"] = member;
             log << line.dump() << "\n" << std::flush;
           }
-          if (!checkpoint_file.empty())
+          if (!checkpoint_file.empty() && writes)
             cgpip::write_file_atomically(checkpoint_file, evolution.checkpoint().dump());
           progress.update(member, r, main_config, committee.members);
         },
@@ -312,9 +335,9 @@ int main(int argc, char** argv) {
     nlohmann::json document = cgpip::genome_to_json(result.genome, info);
     cgpip::add_committee_json(document, result);
     cgpip::add_shape_json(document, result);
-    cgpip::write_file_atomically(out_file, document.dump(2) + "\n");
+    if (writes) cgpip::write_file_atomically(out_file, document.dump(2) + "\n");
 
-    if (!stats_file.empty()) {
+    if (!stats_file.empty() && writes) {
       nlohmann::json s = {{"evaluations", stats.evaluations},
                           {"evaluated", stats.evaluated},
                           {"skipped_identical", stats.skipped_identical},
@@ -362,5 +385,5 @@ int main(int argc, char** argv) {
       }
     }
     return icv_tools::kExitOk;
-  });
+  }));
 }

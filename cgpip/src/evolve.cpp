@@ -237,9 +237,13 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
     return r;
   };
 
+  const IslandRange mine = owned();
   StopReason reason;
   for (;;) {
-    if (interrupt && interrupt->load()) {
+    bool interrupted = interrupt && interrupt->load();
+    // With a process group every stop below is decided on the same inputs by every process.
+    const double now = config_.group ? agree_stop_inputs(interrupted, elapsed()) : elapsed();
+    if (interrupted) {
       reason = StopReason::kInterrupted;
       break;
     }
@@ -251,7 +255,7 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
       reason = StopReason::kMaxEvals;
       break;
     }
-    if (config_.time_budget > 0 && elapsed() >= config_.time_budget) {
+    if (config_.time_budget > 0 && now >= config_.time_budget) {
       reason = StopReason::kTimeBudget;
       break;
     }
@@ -272,13 +276,14 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
     };
     arena.execute([&] {
       tbb::parallel_for(
-          0, config_.islands,
+          mine.begin, mine.end,
           [&](int i) {
             run_island_generations(islands_[static_cast<std::size_t>(i)], i, config_.sync_interval,
                                    should_stop);
           },
           tbb::simple_partitioner());
     });
+    if (config_.group) exchange_and_synchronise();
     int generations_run = 0;
     for (auto& island : islands_) {
       stats_.evaluations += island.counts.evaluations;
@@ -290,12 +295,13 @@ StopReason Evolution::run(const SyncCallback& on_sync, const std::atomic<bool>* 
       generations_run = std::max(generations_run, island.generations_run);
     }
     generation_ += generations_run;
-    synchronise();
+    if (!config_.group) synchronise();
     update_choice();
     stats_.wall_seconds = elapsed();
     if (on_sync) on_sync(record());
   }
-  stats_.wall_seconds = elapsed();
+  // With a process group, rank 0's clock: the committee shares time budgets by it.
+  stats_.wall_seconds = config_.group ? agreed_elapsed_ : elapsed();
   return reason;
 }
 

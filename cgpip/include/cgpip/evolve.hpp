@@ -11,6 +11,7 @@
 
 #include "cgpip/evaluate.hpp"
 #include "cgpip/genome.hpp"
+#include "cgpip/process_group.hpp"
 #include "cgpip/rng.hpp"
 
 namespace cgpip {
@@ -36,6 +37,9 @@ struct EvolveConfig {
   // Stop evaluating an offspring once its first images prove it cannot replace its parent. The
   // search is the same either way (tests compare the genomes); off only to measure or test that.
   bool early_rejection = true;
+  // The processes that share the islands (MPI ranks; not owned): each runs its block of islands
+  // and they agree on every synchronisation. Null: this process runs them all.
+  ProcessGroup* group = nullptr;
 };
 
 // Throws InputError naming the flag when a value is out of range.
@@ -124,6 +128,13 @@ class Evolution {
   std::uint64_t training_fingerprint() const;
   int best_island() const;
   void synchronise();
+  // With a process group: the islands this process runs, and the collectives of a synchronisation.
+  IslandRange owned() const;
+  // Every process's interrupt (any raised stops all) and rank 0's clock, which decides time budgets.
+  double agree_stop_inputs(bool& interrupted, double now);
+  // Gives every process the other islands' counts and generators, and makes the best island's
+  // parent the champion on every process (the same one as best_island() would choose).
+  void exchange_and_synchronise();
   int offspring_allowed(int island_index, std::int64_t generation_offset) const;
   bool selecting() const { return set_.has_validation() && config_.select_on_heldout; }
   const Individual& chosen() const { return selecting() ? chosen_ : best_; }
@@ -140,6 +151,7 @@ class Evolution {
   std::int64_t generation_ = 0;
   std::int64_t epoch_start_evaluations_ = 0;
   double elapsed_before_ = 0.0;  // wall seconds of the run before a resume
+  double agreed_elapsed_ = 0.0;  // with a process group: rank 0's clock at the last agreement
   int mutations_ = 1;
 };
 

@@ -1,0 +1,11 @@
+# icv_mpi: the cgpip::ProcessGroup of MPI ranks. Without MPI it is a stub whose open_session()
+# says so, so that the tools build and run the same either way and the engine never links MPI.
+if(MPI_CXX_FOUND)
+  add_library(icv_mpi STATIC src/session.cpp)
+  target_link_libraries(icv_mpi PUBLIC cgpip PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(icv_mpi PUBLIC ICV_HAVE_MPI=1)
+else()
+  add_library(icv_mpi STATIC src/no_mpi.cpp)
+  target_link_libraries(icv_mpi PUBLIC cgpip)
+endif()
+target_include_directories(icv_mpi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,29 @@
+// MPI for the life of a tool's main: the ranks of MPI_COMM_WORLD as a cgpip::ProcessGroup.
+#pragma once
+
+#include <cgpip/process_group.hpp>
+#include <memory>
+#include <string>
+
+namespace icv::mpi {
+
+// Whether this build has MPI.
+bool available();
+
+class Session : public cgpip::ProcessGroup {
+ public:
+  // Ends the job on every rank with `code` (MPI_Abort): for a failure the ranks did not agree on,
+  // so that no rank waits for ever in a collective.
+  [[noreturn]] virtual void abort(int code) = 0;
+};
+
+// Initialises MPI (funneled: only the main thread calls it; the islands' threads do not) on its
+// own communicator with errors returned, not fatal. Throws cgpip::InputError naming --mpi when the
+// build has no MPI, std::runtime_error when MPI fails to start. MPI is finalised when the session
+// is destroyed.
+std::unique_ptr<Session> open_session(int& argc, char**& argv);
+
+// A collective: the first non-empty text by rank on every rank (empty when every rank gave none).
+std::string first_error(cgpip::ProcessGroup& group, const std::string& mine);
+
+}  // namespace icv::mpi

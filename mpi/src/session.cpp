@@ -1,0 +1,123 @@
+// The ranks of MPI_COMM_WORLD as a cgpip::ProcessGroup (Open MPI or any MPI-3 library).
+#include "icv/mpi/session.hpp"
+
+#include <mpi.h>
+
+#include <cgpip/dataset.hpp>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+namespace icv::mpi {
+
+namespace {
+
+void check(int code, const char* what) {
+  if (code == MPI_SUCCESS) return;
+  char text[MPI_MAX_ERROR_STRING];
+  int length = 0;
+  MPI_Error_string(code, text, &length);
+  // A collective fails when a rank is gone: say so, in one line.
+  throw std::runtime_error(std::string("MPI ") + what + " failed (a rank died or the job is broken): " +
+                           std::string(text, static_cast<std::size_t>(length)));
+}
+
+// MPI_Init_thread / MPI_Finalize.
+class Environment {
+ public:
+  Environment(int& argc, char**& argv) {
+    int provided = 0;
+    if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+      throw std::runtime_error("MPI failed to start");
+  }
+  ~Environment() {
+    int finalized = 0;
+    MPI_Finalized(&finalized);
+    if (!finalized) MPI_Finalize();
+  }
+  Environment(const Environment&) = delete;
+  Environment& operator=(const Environment&) = delete;
+};
+
+// A duplicate of MPI_COMM_WORLD whose errors are returned as codes: the tool reports them.
+class Communicator {
+ public:
+  Communicator() {
+    check(MPI_Comm_dup(MPI_COMM_WORLD, &comm_), "Comm_dup");
+    check(MPI_Comm_set_errhandler(comm_, MPI_ERRORS_RETURN), "Comm_set_errhandler");
+  }
+  ~Communicator() {
+    if (comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
+  }
+  Communicator(const Communicator&) = delete;
+  Communicator& operator=(const Communicator&) = delete;
+  MPI_Comm get() const { return comm_; }
+
+ private:
+  MPI_Comm comm_ = MPI_COMM_NULL;
+};
+
+class MpiSession final : public Session {
+ public:
+  MpiSession(int& argc, char**& argv) : environment_(argc, argv) {
+    check(MPI_Comm_rank(comm_.get(), &rank_), "Comm_rank");
+    check(MPI_Comm_size(comm_.get(), &size_), "Comm_size");
+  }
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+  long long bytes_sent() const override { return bytes_sent_; }
+
+  std::vector<std::string> all_gather(const std::string& mine) override {
+    if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw std::runtime_error("MPI message too large");
+    const int length = static_cast<int>(mine.size());
+    std::vector<int> lengths(static_cast<std::size_t>(size_));
+    check(MPI_Allgather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, comm_.get()), "Allgather");
+    std::vector<int> offsets(lengths.size());
+    long long total = 0;
+    for (std::size_t r = 0; r < lengths.size(); ++r) {
+      offsets[r] = static_cast<int>(total);
+      total += lengths[r];
+    }
+    if (total > std::numeric_limits<int>::max()) throw std::runtime_error("MPI messages too large");
+    std::string all(static_cast<std::size_t>(total), '\0');
+    check(MPI_Allgatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR,
+                         comm_.get()),
+          "Allgatherv");
+    bytes_sent_ += static_cast<long long>(sizeof length) + length;
+    std::vector<std::string> out;
+    out.reserve(lengths.size());
+    for (std::size_t r = 0; r < lengths.size(); ++r)
+      out.emplace_back(all, static_cast<std::size_t>(offsets[r]), static_cast<std::size_t>(lengths[r]));
+    return out;
+  }
+
+  [[noreturn]] void abort(int code) override {
+    MPI_Abort(MPI_COMM_WORLD, code);
+    std::abort();  // MPI_Abort does not return; in case an implementation does
+  }
+
+ private:
+  Environment environment_;  // first in, last out
+  Communicator comm_;
+  int rank_ = 0;
+  int size_ = 1;
+  long long bytes_sent_ = 0;
+};
+
+}  // namespace
+
+bool available() { return true; }
+
+std::unique_ptr<Session> open_session(int& argc, char**& argv) {
+  return std::make_unique<MpiSession>(argc, argv);
+}
+
+std::string first_error(cgpip::ProcessGroup& group, const std::string& mine) {
+  for (const std::string& e : group.all_gather(mine))
+    if (!e.empty()) return e;
+  return {};
+}
+
+}  // namespace icv::mpi
