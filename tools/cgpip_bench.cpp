@@ -7,6 +7,7 @@
 #include "bench/bench.hpp"
 #include "bench/report.hpp"
 #include "common/cli.hpp"
+#include "common/mpi_option.hpp"
 
 namespace {
 
@@ -95,6 +96,7 @@ nlohmann::json header(const std::string& kind) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  icv_tools::MpiOption mpi(argc, argv);
   CLI::App app{"Benchmark CGP-IP filters and evolution: scores, speed, baselines, regression gates."};
   app.require_subcommand(1);
 
@@ -132,8 +134,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1024));
   suite->add_flag("--no-baselines", no_baselines, "Skip the baselines");
   add_outputs(*suite, suite_out);
+  mpi.add_to(*suite);
 
-  return icv_tools::run_tool("cgpip-bench", app, argc, argv, [&]() -> int {
+  return mpi.finish(icv_tools::run_tool("cgpip-bench", app, argc, argv, [&]() -> int {
     if (score->parsed()) {
       check_outputs(score_out);
       const icv_bench::Gates gates = gates_of(score_out);
@@ -145,9 +148,15 @@ int main(int argc, char** argv) {
       report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       return finish(report, score_out, gates);
     }
-    check_outputs(suite_out);
-    const icv_bench::Gates gates = gates_of(suite_out);
-    icv_bench::Suite s = icv_bench::load_suite(suite_file);
+    mpi.require();
+    icv_bench::Gates gates;
+    icv_bench::Suite s;
+    // Every rank checks; the first failure is told by rank 0 and all exit 2 before any work.
+    mpi.agree([&] {
+      if (mpi.writes()) check_outputs(suite_out);
+      gates = gates_of(suite_out);
+      s = icv_bench::load_suite(suite_file);
+    });
     if (time_budget) s.protocol.time_budget = *time_budget;
     if (max_evals) {
       s.protocol.max_evals = *max_evals;
@@ -166,8 +175,13 @@ int main(int argc, char** argv) {
       options.progress = [](const std::string& line) { std::cerr << "cgpip-bench: " << line << "\n"; };
     }
     std::signal(SIGINT, on_sigint);
+    // mpirun passes Ctrl-C on to the ranks as SIGTERM.
+    options.group = mpi.group();
+    if (options.group) std::signal(SIGTERM, on_sigint);
+    if (!mpi.writes()) options.progress = nullptr;
     nlohmann::json report = header("suite");
     report.update(icv_bench::run_suite(s, options));
-    return finish(report, suite_out, gates);
-  });
+    // Rank 0 alone writes the report; the gates' outcome is the job's.
+    return mpi.agreed(mpi.writes() ? finish(report, suite_out, gates) : icv_tools::kExitOk);
+  }));
 }

@@ -7,6 +7,7 @@
 #include <cgpip/dataset.hpp>
 #include <cgpip/estimate.hpp>
 #include <cgpip/fitness.hpp>
+#include <cgpip/process_group.hpp>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -70,6 +71,9 @@ struct SuiteOptions {
   std::vector<std::string> only;  // task keys to run (empty: all); an unknown key is an InputError
   std::function<void(const std::string&)> progress;
   const std::atomic<bool>* interrupt = nullptr;
+  // With MPI: the processes the tasks' seeds and baselines are spread over; every process returns
+  // the same report (null: this process runs them all).
+  cgpip::ProcessGroup* group = nullptr;
 };
 
 // For each task and seed: evolve in-process, prune, score the test pairs; the spread over seeds;

@@ -8,6 +8,8 @@
 #include <cgpip/genome.hpp>
 #include <chrono>
 #include <icv/prune.hpp>
+#include <map>
+#include <optional>
 #include <set>
 
 #include "bench/bench.hpp"
@@ -55,82 +57,108 @@ cgpip::Counts pooled_counts(const cgpip::LoadedGenome& g, const std::vector<cgpi
   return total;
 }
 
-nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteOptions& options) {
-  const auto train = cgpip::load_pairs(task.train, task.max_side);
-  const auto test = cgpip::load_pairs(task.test, task.max_side);
-  cgpip::require_both_classes(train, "task " + task.key + ": the training pairs");
+// One evolution of a task (its "runs" entry) with the figures its summary takes: {"run",
+// "test_mcc", "train_mcc", "ms", "estimate_mcc" (when there is an estimate)}.
+nlohmann::json run_seed(const Task& task, const Protocol& protocol, const SuiteOptions& options,
+                        const std::vector<cgpip::LabelledImage>& train,
+                        const std::vector<cgpip::LabelledImage>& test, std::uint64_t seed) {
+  if (options.progress) options.progress(task.key + ": evolving, seed " + std::to_string(seed));
+  cgpip::EvolveConfig config;
+  config.seed = seed;
+  config.threads = protocol.threads;
+  config.time_budget = protocol.time_budget;
+  config.max_evals = protocol.max_evals;
+  const cgpip::TrainingSet set =
+      cgpip::make_training_set(train, protocol.augment, seed, protocol.holdout, protocol.pooling);
+  const cgpip::LeaveOneOutPlan plan = cgpip::plan_leave_one_out(train, protocol.leave_one_out);
+  cgpip::CommitteeEvolution evolution(set, plan.main_config(config), protocol.committee);
+  nlohmann::json curve = nlohmann::json::array();
+  evolution.run(
+      [&](int, const cgpip::SyncRecord& r) {
+        curve.push_back({r.evaluations, r.best_fitness});
+      },
+      options.interrupt);
+  const cgpip::LoadedGenome winner = evolution.result(task.max_side);
+  cgpip::GeneralisationEstimate estimate;
+  if (const auto tiles = evolution.estimate(winner); tiles.available) estimate.tiles_mcc = tiles.heldout_mcc;
+  const cgpip::TrainingRecipe recipe{protocol.augment, protocol.holdout, protocol.pooling, protocol.committee,
+                                     task.max_side};
+  estimate.left_out = cgpip::leave_one_image_out(train, recipe, plan, config, {}, options.interrupt);
+  // Pruned against the training images themselves (no augmentation): same masks, fewer nodes.
+  const cgpip::TrainingSet plain = cgpip::make_training_set(train, cgpip::AugmentConfig{.copies = 0}, 0);
+  const auto pruned = icv::codegen::prune_filter(winner, plain, {});
+  const cgpip::LoadedGenome& small = pruned.filter;
+  nlohmann::json rows = nlohmann::json::array();
+  const cgpip::Counts train_counts = pooled_counts(small, train, nullptr, nullptr);
+  const cgpip::Counts test_counts = pooled_counts(small, test, &rows, &task.test);
+  std::vector<cv::Mat> frames;
+  for (const auto& li : test) frames.push_back(li.image);
+  const double ms_per_frame = icv::codegen::median_ms_per_frame(small, frames, 3);
+  cgpip::GenomeInfo info;
+  info.max_side = small.max_side;
+  info.fitness = small.fitness;
+  info.mcc = small.mcc;
+  info.seed = seed;
+  info.evaluations = evolution.stats().evaluations;
+  nlohmann::json genome = cgpip::genome_to_json(small.genome, info);
+  cgpip::add_committee_json(genome, small);
+  cgpip::add_shape_json(genome, small);
+  nlohmann::json run = {{"seed", seed},
+                        {"evaluations", evolution.stats().evaluations},
+                        {"seconds", evolution.stats().wall_seconds},
+                        {"members", small.members()},
+                        {"active_nodes", pruned.active_before},
+                        {"pruned_nodes", pruned.active_after},
+                        {"train", metrics_json(train_counts)},
+                        {"test", metrics_json(test_counts)},
+                        {"ms_per_frame", ms_per_frame},
+                        {"images", rows},
+                        {"curve", curve},
+                        {"genome", genome}};
+  if (small.shape) {
+    // What the shape step changed on the test pairs (docs/benchmarks.md measures it).
+    cgpip::LoadedGenome unshaped = small;
+    unshaped.shape.reset();
+    run["test_without_shape"] = metrics_json(pooled_counts(unshaped, test, nullptr, nullptr));
+  }
+  nlohmann::json out = {
+      {"test_mcc", cgpip::mcc(test_counts)}, {"train_mcc", cgpip::mcc(train_counts)}, {"ms", ms_per_frame}};
+  if (const auto e = estimate.mcc()) {
+    out["estimate_mcc"] = *e;
+    run["estimate"] = estimate.to_json(train);
+    run["estimate"]["error"] = *e - cgpip::mcc(test_counts);
+  }
+  out["run"] = std::move(run);
+  return out;
+}
+
+nlohmann::json run_baselines(const Task& task, const SuiteOptions& options,
+                             const std::vector<cgpip::LabelledImage>& train,
+                             const std::vector<cgpip::LabelledImage>& test) {
+  if (options.progress) options.progress(task.key + ": baselines");
+  const Clock::time_point start = Clock::now();
+  nlohmann::json baselines = nlohmann::json::array();
+  for (const auto& b : cgpip::run_baselines(train, test, cgpip::BaselineOptions{})) {
+    baselines.push_back({{"name", b.name},
+                         {"detail", b.detail},
+                         {"train_mcc", b.train_mcc},
+                         {"test", metrics_json(b.test)},
+                         {"seconds", b.seconds}});
+  }
+  return {{"baselines", baselines}, {"baseline_seconds", seconds_since(start)}};
+}
+
+// The task's entry from its seeds' results (run_seed) and its baselines (null without).
+nlohmann::json assemble_task(const Task& task, const std::vector<nlohmann::json>& seeds,
+                             const nlohmann::json& baselines) {
   nlohmann::json runs = nlohmann::json::array();
   std::vector<double> test_mccs, train_mccs, ms, estimate_mccs;
-  for (const std::uint64_t seed : protocol.seeds) {
-    if (options.interrupt && options.interrupt->load()) break;
-    if (options.progress) options.progress(task.key + ": evolving, seed " + std::to_string(seed));
-    cgpip::EvolveConfig config;
-    config.seed = seed;
-    config.threads = protocol.threads;
-    config.time_budget = protocol.time_budget;
-    config.max_evals = protocol.max_evals;
-    const cgpip::TrainingSet set =
-        cgpip::make_training_set(train, protocol.augment, seed, protocol.holdout, protocol.pooling);
-    const cgpip::LeaveOneOutPlan plan = cgpip::plan_leave_one_out(train, protocol.leave_one_out);
-    cgpip::CommitteeEvolution evolution(set, plan.main_config(config), protocol.committee);
-    nlohmann::json curve = nlohmann::json::array();
-    evolution.run(
-        [&](int, const cgpip::SyncRecord& r) {
-          curve.push_back({r.evaluations, r.best_fitness});
-        },
-        options.interrupt);
-    const cgpip::LoadedGenome winner = evolution.result(task.max_side);
-    cgpip::GeneralisationEstimate estimate;
-    if (const auto tiles = evolution.estimate(winner); tiles.available)
-      estimate.tiles_mcc = tiles.heldout_mcc;
-    const cgpip::TrainingRecipe recipe{protocol.augment, protocol.holdout, protocol.pooling,
-                                       protocol.committee, task.max_side};
-    estimate.left_out = cgpip::leave_one_image_out(train, recipe, plan, config, {}, options.interrupt);
-    // Pruned against the training images themselves (no augmentation): same masks, fewer nodes.
-    const cgpip::TrainingSet plain = cgpip::make_training_set(train, cgpip::AugmentConfig{.copies = 0}, 0);
-    const auto pruned = icv::codegen::prune_filter(winner, plain, {});
-    const cgpip::LoadedGenome& small = pruned.filter;
-    nlohmann::json rows = nlohmann::json::array();
-    const cgpip::Counts train_counts = pooled_counts(small, train, nullptr, nullptr);
-    const cgpip::Counts test_counts = pooled_counts(small, test, &rows, &task.test);
-    std::vector<cv::Mat> frames;
-    for (const auto& li : test) frames.push_back(li.image);
-    const double ms_per_frame = icv::codegen::median_ms_per_frame(small, frames, 3);
-    cgpip::GenomeInfo info;
-    info.max_side = small.max_side;
-    info.fitness = small.fitness;
-    info.mcc = small.mcc;
-    info.seed = seed;
-    info.evaluations = evolution.stats().evaluations;
-    nlohmann::json genome = cgpip::genome_to_json(small.genome, info);
-    cgpip::add_committee_json(genome, small);
-    cgpip::add_shape_json(genome, small);
-    runs.push_back({{"seed", seed},
-                    {"evaluations", evolution.stats().evaluations},
-                    {"seconds", evolution.stats().wall_seconds},
-                    {"members", small.members()},
-                    {"active_nodes", pruned.active_before},
-                    {"pruned_nodes", pruned.active_after},
-                    {"train", metrics_json(train_counts)},
-                    {"test", metrics_json(test_counts)},
-                    {"ms_per_frame", ms_per_frame},
-                    {"images", rows},
-                    {"curve", curve},
-                    {"genome", genome}});
-    if (small.shape) {
-      // What the shape step changed on the test pairs (docs/benchmarks.md measures it).
-      cgpip::LoadedGenome unshaped = small;
-      unshaped.shape.reset();
-      runs.back()["test_without_shape"] = metrics_json(pooled_counts(unshaped, test, nullptr, nullptr));
-    }
-    if (const auto e = estimate.mcc()) {
-      estimate_mccs.push_back(*e);
-      runs.back()["estimate"] = estimate.to_json(train);
-      runs.back()["estimate"]["error"] = *e - cgpip::mcc(test_counts);
-    }
-    test_mccs.push_back(cgpip::mcc(test_counts));
-    train_mccs.push_back(cgpip::mcc(train_counts));
-    ms.push_back(ms_per_frame);
+  for (const nlohmann::json& s : seeds) {
+    runs.push_back(s["run"]);
+    if (s.contains("estimate_mcc")) estimate_mccs.push_back(s["estimate_mcc"].get<double>());
+    test_mccs.push_back(s["test_mcc"].get<double>());
+    train_mccs.push_back(s["train_mcc"].get<double>());
+    ms.push_back(s["ms"].get<double>());
   }
   nlohmann::json out = {
       {"key", task.key},
@@ -148,22 +176,110 @@ nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteO
   std::sort(order.begin(), order.end(),
             [&](std::size_t a, std::size_t b) { return test_mccs[a] < test_mccs[b]; });
   out["best_run"] = order.empty() ? 0 : order[(order.size() - 1) / 2];
-
-  if (protocol.baselines) {
-    if (options.progress) options.progress(task.key + ": baselines");
-    const Clock::time_point start = Clock::now();
-    nlohmann::json baselines = nlohmann::json::array();
-    for (const auto& b : cgpip::run_baselines(train, test, cgpip::BaselineOptions{})) {
-      baselines.push_back({{"name", b.name},
-                           {"detail", b.detail},
-                           {"train_mcc", b.train_mcc},
-                           {"test", metrics_json(b.test)},
-                           {"seconds", b.seconds}});
-    }
-    out["baselines"] = baselines;
-    out["baseline_seconds"] = seconds_since(start);
+  if (!baselines.is_null()) {
+    out["baselines"] = baselines["baselines"];
+    out["baseline_seconds"] = baselines["baseline_seconds"];
   }
   return out;
+}
+
+struct LoadedTask {
+  std::vector<cgpip::LabelledImage> train, test;
+};
+
+LoadedTask load_task(const Task& task) {
+  LoadedTask t{cgpip::load_pairs(task.train, task.max_side), cgpip::load_pairs(task.test, task.max_side)};
+  cgpip::require_both_classes(t.train, "task " + task.key + ": the training pairs");
+  return t;
+}
+
+nlohmann::json run_task(const Task& task, const Protocol& protocol, const SuiteOptions& options) {
+  const LoadedTask data = load_task(task);
+  std::vector<nlohmann::json> seeds;
+  for (const std::uint64_t seed : protocol.seeds) {
+    if (options.interrupt && options.interrupt->load()) break;
+    seeds.push_back(run_seed(task, protocol, options, data.train, data.test, seed));
+  }
+  return assemble_task(
+      task, seeds,
+      protocol.baselines ? run_baselines(task, options, data.train, data.test) : nlohmann::json());
+}
+
+nlohmann::json failed_task(const Task& task, const std::string& error) {
+  return {{"key", task.key},
+          {"status", "failed"},
+          {"error", error},
+          {"max_side", task.max_side},
+          {"train", pair_list(task.train)},
+          {"test", pair_list(task.test)},
+          {"runs", nlohmann::json::array()}};
+}
+
+// The tasks' evolutions (one unit a seed) and baselines (one unit a task) dealt round-robin to
+// the group's processes, run there, and gathered on every process in the order run_task() takes.
+nlohmann::json run_tasks_on_group(const std::vector<const Task*>& chosen, const Protocol& protocol,
+                                  const SuiteOptions& options) {
+  cgpip::ProcessGroup& group = *options.group;
+  struct Unit {
+    std::size_t task;
+    std::optional<std::uint64_t> seed;  // none: the baselines
+  };
+  std::vector<Unit> units;
+  for (std::size_t t = 0; t < chosen.size(); ++t) {
+    for (const std::uint64_t seed : protocol.seeds) units.push_back({t, seed});
+    if (protocol.baselines) units.push_back({t, std::nullopt});
+  }
+  nlohmann::json mine = nlohmann::json::array();
+  std::map<std::size_t, LoadedTask> loaded;
+  for (std::size_t u = static_cast<std::size_t>(group.rank()); u < units.size();
+       u += static_cast<std::size_t>(group.size())) {
+    const Task& task = *chosen[units[u].task];
+    nlohmann::json result;
+    try {
+      if (options.interrupt && options.interrupt->load()) {
+        result = {{"skipped", true}};
+      } else {
+        auto it = loaded.find(units[u].task);
+        if (it == loaded.end()) it = loaded.emplace(units[u].task, load_task(task)).first;
+        result = {{"ok", units[u].seed ? run_seed(task, protocol, options, it->second.train, it->second.test,
+                                                  *units[u].seed)
+                                       : run_baselines(task, options, it->second.train, it->second.test)}};
+      }
+    } catch (const std::exception& e) {
+      result = {{"error", e.what()}};
+    }
+    mine.push_back({u, result});
+  }
+  std::vector<nlohmann::json> results(units.size());
+  for (const std::string& bytes : group.all_gather(mine.dump()))
+    for (const auto& entry : nlohmann::json::parse(bytes)) results[entry[0].get<std::size_t>()] = entry[1];
+
+  nlohmann::json tasks = nlohmann::json::array();
+  std::size_t u = 0;
+  for (std::size_t t = 0; t < chosen.size(); ++t) {
+    std::vector<nlohmann::json> seeds;
+    nlohmann::json baselines;
+    std::string error;
+    bool skipped = false;
+    for (; u < units.size() && units[u].task == t; ++u) {
+      const nlohmann::json& r = results[u];
+      // A task's first failure in run_task()'s order is its error, as in one process.
+      if (r.contains("error") && error.empty()) error = r["error"].get<std::string>();
+      if (r.contains("skipped")) skipped = true;
+      if (!r.contains("ok")) continue;
+      if (units[u].seed)
+        seeds.push_back(r["ok"]);
+      else
+        baselines = r["ok"];
+    }
+    if (!error.empty()) {
+      tasks.push_back(failed_task(*chosen[t], error));
+      if (options.progress) options.progress(chosen[t]->key + ": failed: " + error);
+    } else if (!(skipped && seeds.empty())) {
+      tasks.push_back(assemble_task(*chosen[t], seeds, baselines));
+    }
+  }
+  return tasks;
 }
 
 }  // namespace
@@ -189,20 +305,18 @@ nlohmann::json run_suite(const Suite& suite, const SuiteOptions& options) {
   const Clock::time_point start = Clock::now();
   nlohmann::json tasks = nlohmann::json::array();
   double baseline_seconds = 0.0;
-  for (const Task* task : chosen) {
+  if (options.group) {
+    tasks = run_tasks_on_group(chosen, suite.protocol, options);
+    for (const auto& t : tasks) baseline_seconds += t.value("baseline_seconds", 0.0);
+  }
+  for (const Task* task : options.group ? std::vector<const Task*>{} : chosen) {
     if (options.interrupt && options.interrupt->load()) break;
     try {
       tasks.push_back(run_task(*task, suite.protocol, options));
       baseline_seconds += tasks.back().value("baseline_seconds", 0.0);
     } catch (const std::exception& e) {
       // A task that fails is reported; the others still run.
-      tasks.push_back({{"key", task->key},
-                       {"status", "failed"},
-                       {"error", e.what()},
-                       {"max_side", task->max_side},
-                       {"train", pair_list(task->train)},
-                       {"test", pair_list(task->test)},
-                       {"runs", nlohmann::json::array()}});
+      tasks.push_back(failed_task(*task, e.what()));
       if (options.progress) options.progress(task->key + ": failed: " + e.what());
     }
   }

@@ -63,10 +63,16 @@ class MpiOption {
     if (!first.empty()) throw cgpip::InputError(first);
   }
 
+  // Marks `code` as the outcome every rank agreed on (a failed gate, say): finish() passes it on.
+  int agreed(int code) {
+    agreed_ = true;
+    return code;
+  }
+
   // A run that failed on one rank alone (not a usage error all agreed on) ends the whole job, so
   // that no rank waits for ever in a collective.
   int finish(int code) const {
-    if (session_ && session_->size() > 1 && code != kExitOk && code != kExitUsage) {
+    if (session_ && session_->size() > 1 && !agreed_ && code != kExitOk && code != kExitUsage) {
       if (muted_) {
         // This rank's own error, which rank 0 has not seen.
         std::cerr.rdbuf(muted_);
@@ -84,6 +90,7 @@ class MpiOption {
  private:
   bool asked_ = false;
   bool flag_ = false;
+  bool agreed_ = false;
   std::string unavailable_;
   std::unique_ptr<icv::mpi::Session> session_;
   std::ostringstream sink_;
