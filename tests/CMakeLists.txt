@@ -63,6 +63,13 @@ if(TARGET test_run)
   add_dependencies(test_run icv-run icv-learn-loc cgpip-evolve cgpip-emit cgpip-apply icv-make-demo)
 endif()
 
+# cgpip-evolve --mpi and cgpip-bench suite --mpi under mpirun (issue 16): only when MPI was found.
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  icv_add_test_dir(mpi test_mpi e2e cgpip)
+  target_compile_definitions(test_mpi PRIVATE ICV_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_mpi cgpip-evolve cgpip-bench icv-make-demo)
+endif()
+
 # cgpip-bench: the library (reports) and the tool end to end.
 icv_add_test_dir(bench test_bench e2e icv_bench)
 if(TARGET test_bench)

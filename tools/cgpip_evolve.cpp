@@ -355,6 +355,14 @@ int main(int argc, char** argv) {
                           {"committee", result.members()},
                           {"left_out_evaluations", left_out_evaluations},
                           {"generalisation", estimate}};
+      if (const icv::mpi::Session* session = mpi.session()) {
+        // Rank 0's side of the synchronisations (docs/benchmarks.md, issue 16).
+        const icv::mpi::Traffic t = session->traffic();
+        s["mpi"] = {{"ranks", session->size()},
+                    {"collectives", t.collectives},
+                    {"bytes_sent", t.bytes_sent},
+                    {"collective_seconds", t.seconds}};
+      }
       cgpip::write_file_atomically(stats_file, s.dump(2) + "\n");
     }
     if (!quiet) {

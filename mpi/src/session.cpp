@@ -68,7 +68,10 @@ class MpiSession final : public Session {
   int size() const override { return size_; }
   long long bytes_sent() const override { return bytes_sent_; }
 
+  Traffic traffic() const override { return {collectives_, bytes_sent_, seconds_}; }
+
   std::vector<std::string> all_gather(const std::string& mine) override {
+    const double start = MPI_Wtime();
     if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw std::runtime_error("MPI message too large");
     const int length = static_cast<int>(mine.size());
@@ -86,6 +89,8 @@ class MpiSession final : public Session {
                          comm_.get()),
           "Allgatherv");
     bytes_sent_ += static_cast<long long>(sizeof length) + length;
+    ++collectives_;
+    seconds_ += MPI_Wtime() - start;
     std::vector<std::string> out;
     out.reserve(lengths.size());
     for (std::size_t r = 0; r < lengths.size(); ++r)
@@ -104,6 +109,8 @@ class MpiSession final : public Session {
   int rank_ = 0;
   int size_ = 1;
   long long bytes_sent_ = 0;
+  long long collectives_ = 0;
+  double seconds_ = 0.0;
 };
 
 }  // namespace

@@ -45,6 +45,7 @@ class MpiOption {
     if (!unavailable_.empty()) throw cgpip::InputError(unavailable_);
   }
   cgpip::ProcessGroup* group() const { return session_.get(); }
+  const icv::mpi::Session* session() const { return session_.get(); }
   bool writes() const { return !session_ || session_->rank() == 0; }
 
   // Runs the checks on every rank; when any rank fails, every rank throws the first failure (by

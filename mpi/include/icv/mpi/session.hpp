@@ -10,8 +10,16 @@ namespace icv::mpi {
 // Whether this build has MPI.
 bool available();
 
+// What this rank's collectives cost so far (docs/benchmarks.md, issue 16).
+struct Traffic {
+  long long collectives = 0;
+  long long bytes_sent = 0;
+  double seconds = 0.0;  // in the collectives, waiting for the slowest rank included
+};
+
 class Session : public cgpip::ProcessGroup {
  public:
+  virtual Traffic traffic() const = 0;
   // Ends the job on every rank with `code` (MPI_Abort): for a failure the ranks did not agree on,
   // so that no rank waits for ever in a collective.
   [[noreturn]] virtual void abort(int code) = 0;
