@@ -35,7 +35,7 @@ test: deps build
 STRESS_ROUNDS ?= 2
 STRESS_WORKERS ?= 4
 STRESS_TESTS ?=
-LIVE_TESTS := ^(Yarp|Reconnecting|RealtimePacer|RemoteWorld|Pipeline|IcvRunYarp|IcvRunGazePort|IcvRunWorldPort|IcvRunErrors[.]Sigint|EvolveTool[.](Sigint|Killed)|GeneraliseTool[.]Killed)
+LIVE_TESTS := ^(Yarp|Reconnecting|RealtimePacer|RemoteWorld|Pipeline|IcvRunYarp|IcvRunGazePort|IcvRunWorldPort|IcvRunErrors[.]Sigint|EvolveTool[.](Sigint|Killed)|GeneraliseTool[.]Killed|Mpi[.])
 stress-test: deps build
 	JOBS=$(JOBS) tests/stress/run_under_load.sh $(BUILD) $(STRESS_ROUNDS) $(STRESS_WORKERS) '$(STRESS_TESTS)'
 
