@@ -3,7 +3,6 @@
 if(MPI_CXX_FOUND)
   add_library(icv_mpi STATIC src/session.cpp)
   target_link_libraries(icv_mpi PUBLIC cgpip PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(icv_mpi PUBLIC ICV_HAVE_MPI=1)
 else()
   add_library(icv_mpi STATIC src/no_mpi.cpp)
   target_link_libraries(icv_mpi PUBLIC cgpip)
