@@ -94,13 +94,6 @@ class ProgressLine {
   bool shown_ = false;
 };
 
-// The held-out tiles' measure of the result, for the estimate.
-std::optional<double> tiles_mcc(const cgpip::CommitteeEvolution& evolution,
-                                const cgpip::LoadedGenome& result) {
-  const auto e = evolution.estimate(result);
-  return e.available ? std::optional<double>(e.heldout_mcc) : std::nullopt;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -280,21 +273,15 @@ int main(int argc, char** argv) {
         &g_interrupted);
 
     const cgpip::LoadedGenome result = evolution.result(training.max_side);
-    cgpip::GeneralisationEstimate generalisation;
-    generalisation.tiles_mcc = tiles_mcc(evolution, result);
-    if (reason != cgpip::StopReason::kInterrupted) {
-      const cgpip::TrainingRecipe recipe{augment, holdout, pool, committee, training.max_side};
-      generalisation.left_out = cgpip::leave_one_image_out(
-          images, recipe, plan, config,
-          [&](int k, int runs, const cgpip::SyncRecord& r) { progress.update_left_out(k, runs, r); },
-          &g_interrupted);
-    }
+    const cgpip::TrainingRecipe recipe{augment, holdout, pool, committee, training.max_side};
+    const cgpip::GeneralisationEstimate generalisation = cgpip::estimate_generalisation(
+        evolution, result, images, recipe, plan, config,
+        [&](int k, int runs, const cgpip::SyncRecord& r) { progress.update_left_out(k, runs, r); },
+        &g_interrupted);
     progress.finish();
     const cgpip::Evaluation& best = evolution.first().best_evaluation();
     const cgpip::EvolveStats stats = evolution.stats();
     const nlohmann::json estimate = generalisation.to_json(images);
-    std::int64_t left_out_evaluations = 0;  // not in "evaluations": those are the main search's
-    for (const auto& l : generalisation.left_out) left_out_evaluations += l.evaluations;
     nlohmann::json extra = {{"training", training.describe(images)},
                             {"search",
                              {{"nodes", config.nodes},
@@ -338,23 +325,24 @@ int main(int argc, char** argv) {
     if (writes) cgpip::write_file_atomically(out_file, document.dump(2) + "\n");
 
     if (!stats_file.empty() && writes) {
-      nlohmann::json s = {{"evaluations", stats.evaluations},
-                          {"evaluated", stats.evaluated},
-                          {"skipped_identical", stats.skipped_identical},
-                          {"rejected_early", stats.rejected_early},
-                          {"computed_nodes", stats.computed_nodes},
-                          {"reused_nodes", stats.reused_nodes},
-                          {"wall_seconds", stats.wall_seconds},
-                          {"evaluations_per_second", stats.evaluations_per_second()},
-                          {"generations", evolution.generations()},
-                          {"threads", config.threads},
-                          {"stop_reason", cgpip::to_string(reason)},
-                          {"best_fitness", best.fitness},
-                          {"best_mcc", result.training_mcc()},
-                          {"active_nodes", best.active_nodes},
-                          {"committee", result.members()},
-                          {"left_out_evaluations", left_out_evaluations},
-                          {"generalisation", estimate}};
+      nlohmann::json s = {
+          {"evaluations", stats.evaluations},
+          {"evaluated", stats.evaluated},
+          {"skipped_identical", stats.skipped_identical},
+          {"rejected_early", stats.rejected_early},
+          {"computed_nodes", stats.computed_nodes},
+          {"reused_nodes", stats.reused_nodes},
+          {"wall_seconds", stats.wall_seconds},
+          {"evaluations_per_second", stats.evaluations_per_second()},
+          {"generations", evolution.generations()},
+          {"threads", config.threads},
+          {"stop_reason", cgpip::to_string(reason)},
+          {"best_fitness", best.fitness},
+          {"best_mcc", result.training_mcc()},
+          {"active_nodes", best.active_nodes},
+          {"committee", result.members()},
+          {"left_out_evaluations", generalisation.left_out_evaluations()},  // not in "evaluations"
+          {"generalisation", estimate}};
       if (const icv::mpi::Session* session = mpi.session()) {
         // Rank 0's side of the synchronisations (docs/benchmarks.md, issue 16).
         const icv::mpi::Traffic t = session->traffic();

@@ -92,6 +92,24 @@ std::optional<double> GeneralisationEstimate::left_out_mcc() const {
   return sum / static_cast<double>(left_out.size());
 }
 
+std::int64_t GeneralisationEstimate::left_out_evaluations() const {
+  std::int64_t n = 0;
+  for (const auto& l : left_out) n += l.evaluations;
+  return n;
+}
+
+GeneralisationEstimate estimate_generalisation(const CommitteeEvolution& evolution,
+                                               const LoadedGenome& result,
+                                               const std::vector<LabelledImage>& images,
+                                               const TrainingRecipe& recipe, const LeaveOneOutPlan& plan,
+                                               const EvolveConfig& run, const LeftOutCallback& on_sync,
+                                               const std::atomic<bool>* interrupt) {
+  GeneralisationEstimate e;
+  if (const auto tiles = evolution.estimate(result); tiles.available) e.tiles_mcc = tiles.heldout_mcc;
+  e.left_out = leave_one_image_out(images, recipe, plan, run, on_sync, interrupt);
+  return e;
+}
+
 std::optional<double> GeneralisationEstimate::mcc() const {
   const auto loo = left_out_mcc();
   if (tiles_mcc && loo) return 0.5 * (*tiles_mcc + *loo);

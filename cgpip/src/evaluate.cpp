@@ -324,7 +324,7 @@ Evaluation evaluate(const Phenotype& ph, const TrainingSet& set, const NodeCache
   Evaluation e;
   for (const Counts& c : per_image) e.counts += c;
   e.mcc = pooled_score(per_image, set.pooling);
-  e.image_counts = per_image;
+  e.image_counts = std::move(per_image);
   e.fitness = fitness_from_mcc(e.mcc);
   e.active_nodes = static_cast<int>(ph.steps.size());
   if (!held_out.empty()) {

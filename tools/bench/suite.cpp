@@ -79,11 +79,10 @@ nlohmann::json run_seed(const Task& task, const Protocol& protocol, const SuiteO
       },
       options.interrupt);
   const cgpip::LoadedGenome winner = evolution.result(task.max_side);
-  cgpip::GeneralisationEstimate estimate;
-  if (const auto tiles = evolution.estimate(winner); tiles.available) estimate.tiles_mcc = tiles.heldout_mcc;
   const cgpip::TrainingRecipe recipe{protocol.augment, protocol.holdout, protocol.pooling, protocol.committee,
                                      task.max_side};
-  estimate.left_out = cgpip::leave_one_image_out(train, recipe, plan, config, {}, options.interrupt);
+  const cgpip::GeneralisationEstimate estimate =
+      cgpip::estimate_generalisation(evolution, winner, train, recipe, plan, config, {}, options.interrupt);
   // Pruned against the training images themselves (no augmentation): same masks, fewer nodes.
   const cgpip::TrainingSet plain = cgpip::make_training_set(train, cgpip::AugmentConfig{.copies = 0}, 0);
   const auto pruned = icv::codegen::prune_filter(winner, plain, {});

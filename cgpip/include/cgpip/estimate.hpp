@@ -74,6 +74,7 @@ struct GeneralisationEstimate {
   std::vector<LeftOutImage> left_out;
 
   std::optional<double> left_out_mcc() const;  // the mean over the images left out
+  std::int64_t left_out_evaluations() const;   // of the leave-one-out runs together
   // The mean of the two measures, or the one there is; none without held-out tiles and
   // leave-one-out runs.
   std::optional<double> mcc() const;
@@ -83,6 +84,15 @@ struct GeneralisationEstimate {
   // evaluations}], "poor"}; the fields of a measure that was not taken are left out.
   nlohmann::json to_json(const std::vector<LabelledImage>& images) const;
 };
+
+// The estimate of a run's result: its score on the run's held-out tiles (when the set has them)
+// and the plan's leave-one-out runs with the budget and seed of `run` (none when interrupted).
+GeneralisationEstimate estimate_generalisation(const CommitteeEvolution& evolution,
+                                               const LoadedGenome& result,
+                                               const std::vector<LabelledImage>& images,
+                                               const TrainingRecipe& recipe, const LeaveOneOutPlan& plan,
+                                               const EvolveConfig& run, const LeftOutCallback& on_sync = {},
+                                               const std::atomic<bool>* interrupt = nullptr);
 
 // Below this estimate cgpip-evolve warns that the filter is unlikely to find the object in other
 // frames.
