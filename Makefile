@@ -6,7 +6,7 @@ DEPS := cmake g++ make pkg-config libopencv-dev libopencv-contrib-dev libeigen3-
         nlohmann-json3-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev chromium ccache stress-ng
 DEMO := out/demo
 # The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
-UNIT_TESTS := test_cgpip test_json test_runtime test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency
+UNIT_TESTS := test_base test_cgpip test_json test_icimage test_pipeline test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency
 
 .PHONY: all deps build test stress-test stress-test-live demo bench sanitize fuzz format clean
 

@@ -8,6 +8,6 @@ target_include_directories(cgpip PUBLIC
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
 # Only the OpenCV modules cgpip uses: linking videoio (and its ~100 libraries) cost every tool
 # 0.13 s of CPU at start-up in the dynamic linker. Targets that use videoio link it themselves.
-target_link_libraries(cgpip PUBLIC opencv_core opencv_imgproc opencv_imgcodecs opencv_ml nlohmann_json::nlohmann_json
+target_link_libraries(cgpip PUBLIC icv_base opencv_core opencv_imgproc opencv_imgcodecs opencv_ml nlohmann_json::nlohmann_json
                       PRIVATE TBB::tbb)
 target_include_directories(cgpip SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

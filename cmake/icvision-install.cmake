@@ -1,12 +1,12 @@
 # Installation: headers, the libraries, the tools, a CMake package (find_package(icvision) ->
-# icvision::cgpip, ::runtime, ::codegen, ::hardware, ::pipeline), icvision.pc, and the plugin toolchain
+# icvision::base, ::cgpip, ::runtime, ::codegen, ::hardware, ::pipeline), icvision.pc, and the plugin toolchain
 # file with which the installed icv-run compiles .cpp filters.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 target_include_directories(cgpip PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-install(TARGETS cgpip icv_runtime icv_codegen icv_hardware icv_pipeline icv_geometry icv_localisation icv_world icv_saliency icv_stereo EXPORT icvisionTargets
+install(TARGETS icv_base cgpip icv_runtime icv_codegen icv_hardware icv_pipeline icv_geometry icv_localisation icv_world icv_saliency icv_stereo EXPORT icvisionTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -16,8 +16,13 @@ install(TARGETS cgpip-evolve cgpip-apply cgpip-score cgpip-prune cgpip-emit icv-
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/cgpip/include/cgpip DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.hpp")
 install(FILES ${CMAKE_BINARY_DIR}/generated/cgpip/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cgpip)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/runtime/include/icv ${PROJECT_SOURCE_DIR}/codegen/include/icv
-  ${PROJECT_SOURCE_DIR}/hardware/include/icv
+set(ICV_INSTALLED_INCLUDE_DIRS base codegen hardware)
+foreach(lib icimage pipeline geometry localisation world saliency stereo)
+  list(APPEND ICV_INSTALLED_INCLUDE_DIRS runtime/${lib})
+endforeach()
+list(TRANSFORM ICV_INSTALLED_INCLUDE_DIRS PREPEND ${PROJECT_SOURCE_DIR}/)
+list(TRANSFORM ICV_INSTALLED_INCLUDE_DIRS APPEND /include/icv)
+install(DIRECTORY ${ICV_INSTALLED_INCLUDE_DIRS}
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 
 # How the installed icv-run compiles .cpp filters: the installed headers and libraries.

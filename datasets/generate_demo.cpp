@@ -9,7 +9,7 @@
 // demo/sample turns a seed into an image and its exact mask; this file only parses flags and
 // writes files.
 //
-// Everything random comes from cgpip::Rng (xoshiro256**, with its own mapping to numbers rather
+// Everything random comes from icv::Rng (xoshiro256**, with its own mapping to numbers rather
 // than std distributions, which differ between standard libraries), so a seed gives the same
 // bytes from run to run.
 #include <CLI/CLI.hpp>
@@ -22,9 +22,10 @@
 #include <string>
 #include <system_error>
 
-#include "cgpip/dataset.hpp"
 #include "common/cli.hpp"
 #include "demo/sample.hpp"
+#include "icv/base/error.hpp"
+#include "icv/base/files.hpp"
 
 namespace fs = std::filesystem;
 
@@ -56,7 +57,7 @@ int main(int argc, char** argv) {
     fs::create_directories(dir / "images", ec);
     fs::create_directories(dir / "masks", ec);
     if (!fs::is_directory(dir / "images") || !fs::is_directory(dir / "masks")) {
-      throw cgpip::InputError("'" + dir.string() + "': cannot create the output folders");
+      throw icv::InputError("'" + dir.string() + "': cannot create the output folders");
     }
     const cv::Size size(width, height);
     const icv_demo::Room room = icv_demo::random_room(seed);  // one room for the whole set
@@ -69,13 +70,13 @@ int main(int argc, char** argv) {
     for (int i = 0; i < count; ++i) {
       const icv_demo::Sample s = icv_demo::make_sample(seed, room, i, size);
       const std::string name = numbered(i);
-      cgpip::write_image_atomically(dir / "images" / name, s.image);
-      cgpip::write_image_atomically(dir / "masks" / name, s.mask);
+      icv::write_image_atomically(dir / "images" / name, s.image);
+      icv::write_image_atomically(dir / "masks" / name, s.mask);
       manifest[s.train ? "train" : "test"].push_back(
           {{"image", "images/" + name}, {"mask", "masks/" + name}});
       std::cout << name << "  " << (s.train ? "train" : "test ") << "  " << s.lighting << "\n";
     }
-    cgpip::write_file_atomically(dir / "manifest.json", manifest.dump(2) + "\n");
+    icv::write_file_atomically(dir / "manifest.json", manifest.dump(2) + "\n");
     std::cout << "wrote " << count << " images to " << (dir / "manifest.json").string() << "\n";
     return icv_tools::kExitOk;
   });

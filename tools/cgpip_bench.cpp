@@ -8,11 +8,9 @@
 #include "bench/report.hpp"
 #include "common/cli.hpp"
 #include "common/mpi_option.hpp"
+#include "icv/base/interrupt.hpp"
 
 namespace {
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
 struct Outputs {
   std::string json, markdown, junit, html;
@@ -170,14 +168,17 @@ int main(int argc, char** argv) {
     if (no_baselines) s.protocol.baselines = false;
     icv_bench::SuiteOptions options;
     options.only = only;
-    options.interrupt = &g_interrupted;
+    options.interrupt = &icv::stop_requested();
     if (!suite_out.quiet && icv_tools::stderr_is_terminal()) {
       options.progress = [](const std::string& line) { std::cerr << "cgpip-bench: " << line << "\n"; };
     }
-    std::signal(SIGINT, on_sigint);
     // mpirun passes Ctrl-C on to the ranks as SIGTERM.
     options.group = mpi.group();
-    if (options.group) std::signal(SIGTERM, on_sigint);
+    if (options.group) {
+      icv::install_stop_handler({SIGINT, SIGTERM});
+    } else {
+      icv::install_stop_handler({SIGINT});
+    }
     if (!mpi.writes()) options.progress = nullptr;
     nlohmann::json report = header("suite");
     report.update(icv_bench::run_suite(s, options));

@@ -8,7 +8,7 @@
 
 #include "cgpip/evaluate.hpp"
 #include "common/cli.hpp"
-#include "icv/codegen.hpp"
+#include "icv/codegen/emit.hpp"
 
 namespace fs = std::filesystem;
 

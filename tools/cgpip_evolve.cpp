@@ -13,11 +13,9 @@
 #include "common/cli.hpp"
 #include "common/mpi_option.hpp"
 #include "common/training_flags.hpp"
+#include "icv/base/interrupt.hpp"
 
 namespace {
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted = true; }
 
 std::string uses_text(std::uint8_t uses) {
   std::string s;
@@ -247,9 +245,12 @@ int main(int argc, char** argv) {
       log.open(log_file, resume_file.empty() ? std::ios::trunc : std::ios::app);
       if (!log) throw cgpip::InputError("--log '" + log_file + "': cannot open for writing");
     }
-    std::signal(SIGINT, on_sigint);
     // mpirun passes Ctrl-C on to the ranks as SIGTERM.
-    if (config.group) std::signal(SIGTERM, on_sigint);
+    if (config.group) {
+      icv::install_stop_handler({SIGINT, SIGTERM});
+    } else {
+      icv::install_stop_handler({SIGINT});
+    }
     ProgressLine progress(!quiet && icv_tools::stderr_is_terminal());
     const cgpip::StopReason reason = evolution.run(
         [&](int member, const cgpip::SyncRecord& r) {
@@ -270,14 +271,14 @@ int main(int argc, char** argv) {
             cgpip::write_file_atomically(checkpoint_file, evolution.checkpoint().dump());
           progress.update(member, r, main_config, committee.members);
         },
-        &g_interrupted);
+        &icv::stop_requested());
 
     const cgpip::LoadedGenome result = evolution.result(training.max_side);
     const cgpip::TrainingRecipe recipe{augment, holdout, pool, committee, training.max_side};
     const cgpip::GeneralisationEstimate generalisation = cgpip::estimate_generalisation(
         evolution, result, images, recipe, plan, config,
         [&](int k, int runs, const cgpip::SyncRecord& r) { progress.update_left_out(k, runs, r); },
-        &g_interrupted);
+        &icv::stop_requested());
     progress.finish();
     const cgpip::Evaluation& best = evolution.first().best_evaluation();
     const cgpip::EvolveStats stats = evolution.stats();

@@ -9,7 +9,7 @@
 #include "cgpip/evaluate.hpp"
 #include "common/cli.hpp"
 #include "common/training_flags.hpp"
-#include "icv/prune.hpp"
+#include "icv/codegen/prune.hpp"
 
 namespace {
 

@@ -1,20 +1,20 @@
 // icv-autolearn: learns one detector per object of a scene without a human mask: saliency picks a
 // point, the object there is segmented (stereo features or a dense region, whichever agrees across
 // the eyes and views), CGP-IP learns from that rough segmentation,
-// inhibition of return moves on to the next object (runtime/include/icv/autolearn.hpp).
+// inhibition of return moves on to the next object (runtime/autolearn/include/icv/autolearn/autolearn.hpp).
 #include <tbb/global_control.h>
 
 #include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <filesystem>
-#include <icv/autolearn.hpp>
-#include <icv/codegen.hpp>
-#include <icv/gaze_sink.hpp>
+#include <icv/autolearn/autolearn.hpp>
+#include <icv/codegen/emit.hpp>
 #include <icv/geometry/calibration.hpp>
 #include <icv/geometry/stereo.hpp>
 #include <icv/hw/encoders.hpp>
 #include <icv/hw/source.hpp>
+#include <icv/pipeline/gaze_sink.hpp>
 #include <icv/saliency/maps.hpp>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -22,14 +22,12 @@
 
 #include "common/cli.hpp"
 #include "common/overlay.hpp"
+#include "icv/base/interrupt.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
 struct Flags {
   std::string left, right, out, encoders, calibration;
@@ -122,7 +120,7 @@ void add_flags(CLI::App& app, Flags& f) {
 std::unique_ptr<icv::hw::FrameSource> open(const std::string& spec, const std::string& flag) {
   try {
     icv::hw::SourceOptions o;
-    o.should_stop = [] { return g_interrupted.load(); };
+    o.should_stop = [] { return icv::stop_requested().load(); };
     return icv::hw::open_source(spec, o);
   } catch (const icv::hw::SourceError& e) {
     throw cgpip::InputError(flag + " " + e.what());
@@ -235,11 +233,12 @@ int run(const Flags& f) {
                      view_pose(encoders, cameras, pair)});
   }
   const icv::autolearn::View& view = views.front();
-  std::signal(SIGINT, on_sigint);
+  icv::install_stop_handler({SIGINT});
   const auto progress = [&](const std::string& line) {
     if (!f.quiet) std::cerr << "icv-autolearn: " << line << "\n";
   };
-  const icv::autolearn::Report report = icv::autolearn::learn(views, options, progress, &g_interrupted);
+  const icv::autolearn::Report report =
+      icv::autolearn::learn(views, options, progress, &icv::stop_requested());
 
   // Everything goes to a temporary folder beside --out, renamed when complete.
   const fs::path tmp =
@@ -350,7 +349,7 @@ int run(const Flags& f) {
     throw;
   }
   if (!f.quiet) std::cerr << "icv-autolearn: " << report.stopped << "; results in " << f.out << "\n";
-  return g_interrupted.load() ? icv_tools::kExitFailure : icv_tools::kExitOk;
+  return icv::stop_requested().load() ? icv_tools::kExitFailure : icv_tools::kExitOk;
 }
 
 }  // namespace

@@ -7,37 +7,26 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
-#include <icv/filters.hpp>
-#include <icv/gaze_port.hpp>
-#include <icv/gaze_sink.hpp>
 #include <icv/geometry/calibration.hpp>
 #include <icv/hw/encoders.hpp>
 #include <icv/hw/source.hpp>
-#include <icv/localisation_stage.hpp>
-#include <icv/pipeline.hpp>
-#include <icv/sinks.hpp>
-#include <icv/stages.hpp>
+#include <icv/pipeline/filters.hpp>
+#include <icv/pipeline/gaze_port.hpp>
+#include <icv/pipeline/gaze_sink.hpp>
+#include <icv/pipeline/localisation_stage.hpp>
+#include <icv/pipeline/pipeline.hpp>
+#include <icv/pipeline/sinks.hpp>
+#include <icv/pipeline/stages.hpp>
+#include <icv/pipeline/world_sink.hpp>
 #include <icv/world/remote_port.hpp>
-#include <icv/world_sink.hpp>
 #include <limits>
 #include <map>
 #include <optional>
 
 #include "common/cli.hpp"
+#include "icv/base/interrupt.hpp"
 
 namespace {
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted.store(true); }
-
-void install_sigint_handler() {
-  struct sigaction action {};
-  action.sa_handler = on_sigint;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;  // a second Ctrl-C kills at once
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
 
 struct Flags {
   std::vector<std::string> filters;
@@ -378,7 +367,7 @@ int run(const Flags& f) {
   icv::hw::SourceOptions source_options;
   source_options.dir_fps = f.dir_fps;
   source_options.max_reconnects = f.reconnects;
-  source_options.should_stop = [] { return g_interrupted.load(); };
+  source_options.should_stop = [] { return icv::stop_requested().load(); };
   // By value: live YARP ports log from their own threads until they are closed.
   source_options.log = [quiet = f.quiet](const std::string& line) {
     if (!quiet) std::cerr << "icv-run: " << line << "\n";
@@ -483,7 +472,7 @@ int run(const Flags& f) {
   options.max_in_flight = f.max_in_flight > 0 ? f.max_in_flight : static_cast<std::size_t>(2 * workers);
   options.realtime = f.realtime;
   options.max_frames = f.max_frames;
-  options.should_stop = [] { return g_interrupted.load(); };
+  options.should_stop = [] { return icv::stop_requested().load(); };
   options.filter_names = names;
   if (!f.quiet) options.on_skip = [&](const std::string& reason) { log("skipped " + reason); };
   const bool progress = !f.quiet && icv_tools::stderr_is_terminal();
@@ -492,7 +481,7 @@ int run(const Flags& f) {
       if (n % 10 == 0) std::cerr << "\ricv-run: frame " << n << std::flush;
     };
   }
-  install_sigint_handler();
+  icv::install_stop_handler({SIGINT, SIGTERM});
   icv::Pipeline pipeline(std::move(input), std::move(stages), std::move(sinks), std::move(options));
   const icv::RunStats stats = pipeline.run();
   if (progress) std::cerr << "\r\033[K";

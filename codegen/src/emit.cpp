@@ -1,4 +1,6 @@
 // cgpip-emit's generators: C++ in the style of the publications' listings, and Graphviz.
+#include "icv/codegen/emit.hpp"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -10,8 +12,7 @@
 
 #include "cgpip/dataset.hpp"
 #include "cgpip/version.hpp"
-#include "icv/codegen.hpp"
-#include "icv/method_registry.hpp"
+#include "icv/icimage/method_registry.hpp"
 
 namespace icv::codegen {
 

@@ -1,6 +1,6 @@
 // Pruning: compaction, then bypassing nodes and merging duplicate subgraphs while the training
 // masks stay the same (or the fitness within a tolerance).
-#include "icv/prune.hpp"
+#include "icv/codegen/prune.hpp"
 
 #include <algorithm>
 #include <chrono>

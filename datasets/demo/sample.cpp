@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "cgpip/rng.hpp"
+#include "icv/base/rng.hpp"
 #include "noise.hpp"
 #include "render.hpp"
 
@@ -69,7 +69,7 @@ cv::Mat1b coverage_mask(const cv::Mat1b& ids, cv::Size out_size) {
 
 // Camera and lighting effects at the output resolution: exposure, colour cast, brightness ramp,
 // vignetting and signal-dependent sensor noise (per channel plus a shared luma part).
-cv::Mat3b expose(const cv::Mat3f& linear, const Lighting& light, cv::Size out_size, cgpip::Rng& rng) {
+cv::Mat3b expose(const cv::Mat3f& linear, const Lighting& light, cv::Size out_size, icv::Rng& rng) {
   cv::Mat3f small;
   cv::resize(linear, small, out_size, 0, 0, cv::INTER_AREA);
   const double ga = light.gradient_angle * kPi / 180;
@@ -100,7 +100,7 @@ cv::Mat3b expose(const cv::Mat3f& linear, const Lighting& light, cv::Size out_si
 Room random_room(std::uint64_t seed) {
   static const std::array<V3, 3> kWoods = {bgr(196, 150, 102), bgr(150, 100, 62), bgr(205, 170, 125)};
   static const std::array<V3, 3> kWalls = {bgr(222, 218, 205), bgr(196, 205, 214), bgr(214, 200, 186)};
-  cgpip::Rng rng(mix64(seed));  // its own stream, apart from every image's
+  icv::Rng rng(mix64(seed));  // its own stream, apart from every image's
   Room room;
   room.texture_seed = rng.next();
   room.wood = kWoods[static_cast<std::size_t>(rng.uniform_int(0, 2))];
@@ -110,7 +110,7 @@ Room random_room(std::uint64_t seed) {
 }
 
 Sample make_sample(std::uint64_t seed, const Room& room, int index, cv::Size size) {
-  cgpip::Rng rng(mix64(seed ^ mix64(static_cast<std::uint64_t>(index) + 1)));
+  icv::Rng rng(mix64(seed ^ mix64(static_cast<std::uint64_t>(index) + 1)));
   Sample out;
   out.train = index < 2;
   const Lighting light = index == 0   ? daylight_lighting()

@@ -56,7 +56,7 @@ Lighting office_lighting() {
   return l;
 }
 
-Lighting test_lighting(int k, cgpip::Rng& rng) {
+Lighting test_lighting(int k, icv::Rng& rng) {
   // One row per condition, columns in the field order of Lighting: name, brightness, cast (BGR),
   // azimuth, elevation, ambient, gradient, gradient angle, vignette, vignette centre, shadow,
   // shadow blur, noise.
@@ -129,7 +129,7 @@ std::vector<V3> Object::hull_points() const {
 namespace {
 
 // Distractor catalogue; the ball is always present (yellow-green, a trap for "G > t").
-Object distractor(int kind, cgpip::Rng& rng) {
+Object distractor(int kind, icv::Rng& rng) {
   Object o;
   auto jitter = [&](V3 c) {
     for (int k = 0; k < 3; ++k) c[k] = std::clamp(c[k] * rng.uniform(0.9, 1.1), 0.0, 1.0);
@@ -188,7 +188,7 @@ bool inside(const Camera& cam, const Object& o, cv::Size size, double margin) {
 
 }  // namespace
 
-Scene random_scene(cgpip::Rng& rng, bool typical, cv::Size size) {
+Scene random_scene(icv::Rng& rng, bool typical, cv::Size size) {
   // Every draw is its own statement: argument evaluation order differs between compilers.
   const double cam_height = typical ? rng.uniform(0.54, 0.56) : rng.uniform(0.45, 0.65);
   const double cam_pitch = typical ? rng.uniform(37, 39) : rng.uniform(32, 46);

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "cgpip/rng.hpp"
+#include "icv/base/rng.hpp"
 
 namespace icv_demo {
 
@@ -55,7 +55,7 @@ struct Lighting {
 // The two training conditions, and test condition k (deliberately unlike them; jittered).
 Lighting daylight_lighting();
 Lighting office_lighting();
-Lighting test_lighting(int k, cgpip::Rng& rng);
+Lighting test_lighting(int k, icv::Rng& rng);
 
 struct Object {
   enum class Kind { kBox, kCylinder, kBall } kind = Kind::kBox;
@@ -84,6 +84,6 @@ struct Scene {
 // A random camera, the tea box and 3-6 distractors (always the ball). `typical` keeps camera and
 // pose close to the training conditions. `size` is the rendering size, used to keep the target in
 // view.
-Scene random_scene(cgpip::Rng& rng, bool typical, cv::Size size);
+Scene random_scene(icv::Rng& rng, bool typical, cv::Size size);
 
 }  // namespace icv_demo

@@ -4,5 +4,5 @@
 file(GLOB ICV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(icv_sim STATIC ${ICV_SIM_SOURCES})
 target_include_directories(icv_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(icv_sim PUBLIC icv_geometry icv_hardware cgpip Eigen3::Eigen nlohmann_json::nlohmann_json
+target_link_libraries(icv_sim PUBLIC icv_geometry icv_hardware icv_base Eigen3::Eigen nlohmann_json::nlohmann_json
   opencv_core opencv_imgcodecs TBB::tbb)

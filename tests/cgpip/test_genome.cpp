@@ -16,17 +16,6 @@ int fn(const char* name) {
   return i;
 }
 
-TEST(Rng, SameSeedSameStream) {
-  cgpip::Rng a(42), b(42), c(43);
-  for (int i = 0; i < 100; ++i) EXPECT_EQ(a.next(), b.next());
-  EXPECT_NE(a.next(), c.next());
-  for (int i = 0; i < 10000; ++i) {
-    const int v = a.uniform_int(-16, 16);
-    ASSERT_GE(v, -16);
-    ASSERT_LE(v, 16);
-  }
-}
-
 TEST(Genome, RandomGenomesAreValidAndMutationKeepsThemValid) {
   cgpip::Rng rng(7);
   for (int k = 0; k < 50; ++k) {

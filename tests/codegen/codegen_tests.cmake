@@ -3,7 +3,8 @@
 icv_add_test_dir(codegen test_codegen e2e icv_codegen icv_runtime cgpip)
 if(TARGET test_codegen)
   set(_icv_emit_includes
-    ${PROJECT_SOURCE_DIR}/runtime/include ${PROJECT_SOURCE_DIR}/cgpip/include ${CMAKE_BINARY_DIR}/generated)
+    ${PROJECT_SOURCE_DIR}/runtime/icimage/include ${PROJECT_SOURCE_DIR}/cgpip/include ${PROJECT_SOURCE_DIR}/base/include
+    ${CMAKE_BINARY_DIR}/generated)
   list(TRANSFORM _icv_emit_includes PREPEND "-I")
   set(_icv_emit_system ${OpenCV_INCLUDE_DIRS})
   list(TRANSFORM _icv_emit_system PREPEND "-isystem")
@@ -12,7 +13,7 @@ if(TARGET test_codegen)
     set(_icv_emit_sanitize "-fsanitize=address,undefined")
   endif()
   string(JOIN " " _icv_emit_cflags ${_icv_emit_includes} ${_icv_emit_system} ${_icv_emit_sanitize})
-  set(_icv_emit_libs "$<TARGET_FILE:icv_runtime>" "$<TARGET_FILE:cgpip>")
+  set(_icv_emit_libs "$<TARGET_FILE:icv_runtime>" "$<TARGET_FILE:cgpip>" "$<TARGET_FILE:icv_base>")
   foreach(lib ${OpenCV_LIBS})
     list(APPEND _icv_emit_libs "$<TARGET_FILE:${lib}>")
   endforeach()

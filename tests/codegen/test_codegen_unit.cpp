@@ -7,8 +7,8 @@
 #include "cgpip/dataset.hpp"
 #include "cgpip/functions.hpp"
 #include "cgpip/rng.hpp"
-#include "icv/codegen.hpp"
-#include "icv/prune.hpp"
+#include "icv/codegen/emit.hpp"
+#include "icv/codegen/prune.hpp"
 
 namespace {
 

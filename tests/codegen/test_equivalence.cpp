@@ -11,8 +11,8 @@
 #include "cgpip/evaluate.hpp"
 #include "cgpip/rng.hpp"
 #include "compile_support.hpp"
-#include "icv/codegen.hpp"
-#include "icv/prune.hpp"
+#include "icv/codegen/emit.hpp"
+#include "icv/codegen/prune.hpp"
 #include "random_genes.hpp"
 
 namespace {

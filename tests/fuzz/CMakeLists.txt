@@ -16,7 +16,7 @@ target_link_libraries(fuzz_yarp PRIVATE icv_hardware)
 # The JSON readers of every format (fuzz_json.cpp; the format comes from $ICV_FUZZ_FORMAT). The
 # suite and --against readers and the plugin toolchain's are compiled in from their sources, so that
 # the fuzzer needs neither the bench nor the pipeline libraries.
-foreach(lib cgpip icv_geometry icv_localisation icv_sim)
+foreach(lib icv_base cgpip icv_geometry icv_localisation icv_sim)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 endforeach()
@@ -24,9 +24,9 @@ add_executable(fuzz_json fuzz_json.cpp
   ${PROJECT_SOURCE_DIR}/tools/bench/suite_file.cpp
   ${PROJECT_SOURCE_DIR}/tools/bench/gates.cpp
   ${PROJECT_SOURCE_DIR}/tools/bench/svg.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/plugin_toolchain.cpp)
+  ${PROJECT_SOURCE_DIR}/runtime/pipeline/src/plugin_toolchain.cpp)
 target_compile_options(fuzz_json PRIVATE ${ICV_FUZZ_FLAGS})
 target_link_options(fuzz_json PRIVATE ${ICV_FUZZ_FLAGS})
-target_include_directories(fuzz_json PRIVATE ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/runtime/include)
+target_include_directories(fuzz_json PRIVATE ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/runtime/pipeline/include)
 target_link_libraries(fuzz_json PRIVATE cgpip icv_localisation icv_sim)
 target_compile_definitions(fuzz_json PRIVATE ICV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -19,7 +19,7 @@
 #include "cgpip/genome.hpp"
 #include "cgpip/json_reader.hpp"
 #include "icv/localisation/localiser.hpp"
-#include "icv/plugin_toolchain.hpp"
+#include "icv/pipeline/plugin_toolchain.hpp"
 #include "icv/sim/scene.hpp"
 
 namespace {

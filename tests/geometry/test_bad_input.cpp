@@ -1,4 +1,4 @@
-// Bad input: ini files without the camera sections or with missing or bad keys (cgpip::InputError
+// Bad input: ini files without the camera sections or with missing or bad keys (icv::InputError
 // naming the file and the section/key), encoders of the wrong length or not finite
 // (std::invalid_argument), joints out of range under LimitPolicy::reject, bad pixels and depths.
 #include <gtest/gtest.h>
@@ -7,8 +7,8 @@
 #include <limits>
 #include <string>
 
-#include "cgpip/dataset.hpp"
 #include "geometry_test_util.hpp"
+#include "icv/base/error.hpp"
 #include "icv/geometry/calibration.hpp"
 #include "icv/geometry/stereo.hpp"
 #include "tool_runner.hpp"
@@ -49,7 +49,7 @@ p2 0.00270998
 std::string input_error(const std::string& text) {
   try {
     g::parse_icub_eyes_ini(text, "eyes.ini");
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     return e.what();
   }
   return "";
@@ -123,24 +123,24 @@ TEST(BadIni, FilesNameThemselves) {
   try {
     g::read_icub_eyes_ini(missing);
     FAIL() << "no exception";
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
   }
-  EXPECT_THROW(g::read_icub_eyes_ini(dir.path()), cgpip::InputError);  // a folder
+  EXPECT_THROW(g::read_icub_eyes_ini(dir.path()), icv::InputError);  // a folder
   const std::string file = dir / "eyes.ini";
   std::ofstream(file) << replaced(kGoodIni, "cy 102.874\n", "");
   try {
     g::read_icub_eyes_ini(file);
     FAIL() << "no exception";
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     EXPECT_EQ(std::string(e.what()), file + ": [CAMERA_CALIBRATION_LEFT] has no key 'cy'");
   }
-  EXPECT_THROW(g::read_camera_section(file, "CAMERA_CALIBRATION_LEFT"), cgpip::InputError);
+  EXPECT_THROW(g::read_camera_section(file, "CAMERA_CALIBRATION_LEFT"), icv::InputError);
   EXPECT_NO_THROW(g::read_camera_section(file, "CAMERA_CALIBRATION_RIGHT"));
   try {
     g::read_icub_eyes_ini(file, "LEFT_X", "CAMERA_CALIBRATION_RIGHT");
     FAIL() << "no exception";
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no [LEFT_X] section"), std::string::npos) << e.what();
   }
 }

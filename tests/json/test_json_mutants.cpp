@@ -15,7 +15,7 @@
 #include "cgpip/rng.hpp"
 #include "icv/geometry/stereo.hpp"
 #include "icv/localisation/localiser.hpp"
-#include "icv/plugin_toolchain.hpp"
+#include "icv/pipeline/plugin_toolchain.hpp"
 #include "icv/sim/scene.hpp"
 #include "json_mutator.hpp"
 #include "test_support.hpp"

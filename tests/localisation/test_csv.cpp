@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/localisation/csv.hpp"
 
 namespace loc = icv::localisation;
@@ -15,7 +15,7 @@ std::string error_of(const std::string& text, const std::vector<std::string>& se
   try {
     const auto t = loc::parse_csv(text, "rows.csv");
     if (!select.empty()) t.select(select);
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     return e.what();
   }
   return "";
@@ -54,7 +54,7 @@ TEST(Csv, Errors) {
   EXPECT_EQ(error_of("a,b\n"), "rows.csv: no data rows");
   EXPECT_EQ(error_of("# only\n"), "rows.csv: no header line (column names)");
   EXPECT_EQ(error_of("a,,b\n1,2,3\n"), "rows.csv: line 1: empty column name");
-  EXPECT_THROW(loc::read_csv("/nonexistent/rows.csv"), cgpip::InputError);
-  EXPECT_THROW(loc::split_names("a,,b", "--inputs"), cgpip::InputError);
+  EXPECT_THROW(loc::read_csv("/nonexistent/rows.csv"), icv::InputError);
+  EXPECT_THROW(loc::split_names("a,,b", "--inputs"), icv::InputError);
   EXPECT_EQ(loc::split_names("a, b", "--inputs"), (std::vector<std::string>{"a", "b"}));
 }

@@ -7,7 +7,7 @@
 #include <random>
 #include <set>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/localisation/folds.hpp"
 #include "icv/localisation/rigid.hpp"
 
@@ -43,7 +43,7 @@ TEST(GroupedFolds, NeverSplitAGroup) {
     for (int s : sizes) EXPECT_GT(s, 0);
   }
   EXPECT_EQ(loc::grouped_folds(groups, 5, 11), loc::grouped_folds(groups, 5, 11));
-  EXPECT_THROW(loc::grouped_folds({1, 1, 2}, 3, 1), cgpip::InputError);
+  EXPECT_THROW(loc::grouped_folds({1, 1, 2}, 3, 1), icv::InputError);
 }
 
 TEST(GroupedHoldout, WholeGroupsAboutTheShare) {
@@ -117,7 +117,7 @@ TEST(Rigid, AMirroredSetStillGivesARotation) {
   dst.col(2) *= -1.0;  // a reflection
   const auto fit = loc::fit_rigid(src, dst, false);
   EXPECT_NEAR(fit.rotation.determinant(), 1.0, 1e-12);
-  EXPECT_THROW(loc::fit_rigid(src.topRows(2), dst.topRows(2), false), cgpip::InputError);
+  EXPECT_THROW(loc::fit_rigid(src.topRows(2), dst.topRows(2), false), icv::InputError);
 }
 
 TEST(Rigid, TrimmedFitIgnoresWildPoints) {

@@ -7,7 +7,7 @@
 #include <limits>
 #include <random>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/geometry/stereo.hpp"
 #include "icv/localisation/localiser.hpp"
 
@@ -165,7 +165,7 @@ TEST(Localiser, ModelJsonRoundTrip) {
   const loc::Localiser a = loc::Localiser::train(t, s, {});
   const loc::Localiser b = loc::Localiser::from_json(nlohmann::json::parse(a.to_json().dump()), "model.json");
   EXPECT_LT((a.predict(t) - b.predict(t)).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_THROW(loc::Localiser::from_json(nlohmann::json::object(), "m.json"), cgpip::InputError);
+  EXPECT_THROW(loc::Localiser::from_json(nlohmann::json::object(), "m.json"), icv::InputError);
 }
 
 TEST(Localiser, ModelJsonKeepsTheWorkingRangeAndTheFallback) {

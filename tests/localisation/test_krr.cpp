@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/localisation/krr.hpp"
 
 namespace loc = icv::localisation;
@@ -119,11 +119,11 @@ TEST(KernelRidge, JsonRoundTrip) {
   EXPECT_EQ(b.outputs(), 2);
   nlohmann::json bad = a.to_json();
   bad["alpha"] = nlohmann::json::array({1.0, 2.0});
-  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), cgpip::InputError);
+  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), icv::InputError);
   bad = a.to_json();
   bad["kernel"] = "linear";
-  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), cgpip::InputError);
-  EXPECT_THROW(loc::KernelRidge::from_json(nlohmann::json::array(), "model"), cgpip::InputError);
+  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), icv::InputError);
+  EXPECT_THROW(loc::KernelRidge::from_json(nlohmann::json::array(), "model"), icv::InputError);
 }
 
 TEST(KernelRidge, RejectsBadInput) {
@@ -131,18 +131,18 @@ TEST(KernelRidge, RejectsBadInput) {
   smooth_rows(20, 8, 0.0, x, y);
   loc::KernelRidge k;
   loc::KrrOptions o;
-  EXPECT_THROW(k.train(x, y.topRows(10), {}, o), cgpip::InputError);  // row counts differ
+  EXPECT_THROW(k.train(x, y.topRows(10), {}, o), icv::InputError);  // row counts differ
   Eigen::MatrixXd nan = x;
   nan(3, 1) = std::nan("");
-  EXPECT_THROW(k.train(nan, y, {}, o), cgpip::InputError);
-  EXPECT_THROW(k.train(x, y, {1, 2, 3}, o), cgpip::InputError);  // one group id a row
+  EXPECT_THROW(k.train(nan, y, {}, o), icv::InputError);
+  EXPECT_THROW(k.train(x, y, {1, 2, 3}, o), icv::InputError);  // one group id a row
   o.length_scales = {0.5, -1.0};
-  EXPECT_THROW(k.train(x, y, {}, o), cgpip::InputError);
+  EXPECT_THROW(k.train(x, y, {}, o), icv::InputError);
   o = {};
   o.ridges = {};
-  EXPECT_THROW(k.train(x, y, {}, o), cgpip::InputError);
+  EXPECT_THROW(k.train(x, y, {}, o), icv::InputError);
   k.train(x, y, {}, {});
-  EXPECT_THROW(k.predict(Eigen::MatrixXd::Zero(2, 3)), cgpip::InputError);  // 3 inputs, not 2
+  EXPECT_THROW(k.predict(Eigen::MatrixXd::Zero(2, 3)), icv::InputError);  // 3 inputs, not 2
 }
 
 namespace {
@@ -211,9 +211,9 @@ TEST(KernelRidge, ArdRelevanceGroupsShareALengthScaleAndAreChecked) {
   const auto c = k.train(x, y, g, o);
   for (const auto& ch : c) EXPECT_EQ(ch.length_scales[1], ch.length_scales[2]);
   o.input_groups = {0, 1};  // one id an input
-  EXPECT_THROW(k.train(x, y, g, o), cgpip::InputError);
+  EXPECT_THROW(k.train(x, y, g, o), icv::InputError);
   EXPECT_EQ(loc::krr_kernel_from_string("ard"), loc::KrrKernel::ard);
-  EXPECT_THROW(loc::krr_kernel_from_string("sum"), cgpip::InputError);
+  EXPECT_THROW(loc::krr_kernel_from_string("sum"), icv::InputError);
 }
 
 TEST(KernelRidge, ArdIsDeterministicAndRoundTripsThroughJson) {
@@ -234,10 +234,10 @@ TEST(KernelRidge, ArdIsDeterministicAndRoundTripsThroughJson) {
   EXPECT_EQ(c.choices()[1].length_scales, a.choices()[1].length_scales);
   nlohmann::json bad = j;
   bad["choices"][0]["length_scales"] = nlohmann::json::array({1.0});
-  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), cgpip::InputError);
+  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), icv::InputError);
   bad = j;
   bad["choices"][0]["length_scales"][0] = -1.0;
-  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), cgpip::InputError);
+  EXPECT_THROW(loc::KernelRidge::from_json(bad, "model"), icv::InputError);
   // An isotropic model (as written before ard existed) still loads and has no per-input scales.
   o.kernel = loc::KrrKernel::iso;
   loc::KernelRidge iso;

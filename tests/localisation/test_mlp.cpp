@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/localisation/mlp.hpp"
 
 namespace loc = icv::localisation;
@@ -90,7 +90,7 @@ TEST(Mlp, JsonRoundTrip) {
   EXPECT_EQ(b.outputs(), 2);
   nlohmann::json bad = a.to_json();
   bad["layers"][0]["weights"] = nlohmann::json::array({nlohmann::json::array({1.0})});
-  EXPECT_THROW(loc::Mlp::from_json(bad, "model"), cgpip::InputError);
+  EXPECT_THROW(loc::Mlp::from_json(bad, "model"), icv::InputError);
 }
 
 TEST(Normaliser, RoundTripAndConstantColumns) {
@@ -112,9 +112,9 @@ TEST(Mlp, RejectsBadOptions) {
   auto o = quick();
   o.hidden = {0};
   loc::Mlp net;
-  EXPECT_THROW(net.train(x, y, {}, o), cgpip::InputError);
+  EXPECT_THROW(net.train(x, y, {}, o), icv::InputError);
   o = quick();
   o.validation_share = 1.0;
-  EXPECT_THROW(net.train(x, y, {}, o), cgpip::InputError);
-  EXPECT_THROW(loc::activation_from_string("sigmoid"), cgpip::InputError);
+  EXPECT_THROW(net.train(x, y, {}, o), icv::InputError);
+  EXPECT_THROW(loc::activation_from_string("sigmoid"), icv::InputError);
 }

@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/files.hpp"
 #include "icv/localisation/csv.hpp"
 #include "tool_runner.hpp"
 
@@ -158,7 +158,7 @@ void expect_input_error(const icv_test::TempDir& dir, const std::string& args, c
 TEST(LearnLocTool, BadInputIsOneLineAndExitTwo) {
   icv_test::TempDir dir;
   const std::string rows = dir / "rows.csv";
-  cgpip::write_file_atomically(rows, "a,b,t\n1,2,3\n4,nan,6\n7,8,9\n10,11,12\n");
+  icv::write_file_atomically(rows, "a,b,t\n1,2,3\n4,nan,6\n7,8,9\n10,11,12\n");
   auto check = [&](const std::string& args, const std::string& needle) {
     expect_input_error(dir, args, needle);
   };
@@ -271,7 +271,7 @@ TEST(LearnLocTool, ArdKernelRidgeModelPredicts) {
 TEST(LearnLocTool, BadKernelRidgeFlagsExitTwo) {
   icv_test::TempDir dir;
   const std::string rows = dir / "rows.csv";
-  cgpip::write_file_atomically(rows, "a,b,t\n1,2,3\n4,5,6\n7,8,9\n10,11,12\n");
+  icv::write_file_atomically(rows, "a,b,t\n1,2,3\n4,5,6\n7,8,9\n10,11,12\n");
   auto check = [&](const std::string& args, const std::string& needle) {
     expect_input_error(dir, args, needle);
     EXPECT_FALSE(std::filesystem::exists(dir / "m.json")) << args;

@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/geometry/kinematics.hpp"
 #include "icv/saliency/attention.hpp"
 #include "icv/saliency/itti.hpp"
@@ -96,12 +96,12 @@ TEST(SaliencyAttention, BadInputsAreReported) {
   sal::AttentionOptions permanent;
   permanent.ior_decay_s = std::numeric_limits<double>::infinity();
   sal::Attention attention(permanent);
-  EXPECT_THROW(attention.next_winner(cv::Mat1f(), kFrame, 0.0), cgpip::InputError);
-  EXPECT_THROW(attention.next_winner(cv::Mat1f(15, 20, 0.5f), cv::Size(0, 240), 0.0), cgpip::InputError);
+  EXPECT_THROW(attention.next_winner(cv::Mat1f(), kFrame, 0.0), icv::InputError);
+  EXPECT_THROW(attention.next_winner(cv::Mat1f(15, 20, 0.5f), cv::Size(0, 240), 0.0), icv::InputError);
   cv::Mat1f nan_map(15, 20, 0.5f);
   nan_map(3, 4) = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_THROW(attention.next_winner(nan_map, kFrame, 0.0), cgpip::InputError);
-  EXPECT_THROW(attention.inhibit_point(Eigen::Vector3d(0, std::nan(""), 0), 0.0), cgpip::InputError);
+  EXPECT_THROW(attention.next_winner(nan_map, kFrame, 0.0), icv::InputError);
+  EXPECT_THROW(attention.inhibit_point(Eigen::Vector3d(0, std::nan(""), 0), 0.0), icv::InputError);
   sal::AttentionOptions bad;
   bad.ior_radius_fraction = 0.0;
   EXPECT_THROW(sal::Attention{bad}, std::invalid_argument);
@@ -235,9 +235,9 @@ TEST(SaliencyStereo, BothEyesMapsCombined) {
   const cv::Mat1f max = sal::combine_eyes(left, right, sal::EyeCombination::max);
   EXPECT_FLOAT_EQ(max(7, 10), 1.0f);
   EXPECT_FLOAT_EQ(max(7, 7), 1.0f);
-  EXPECT_THROW(sal::combine_eyes(left, cv::Mat1f(16, 20, 0.0f)), cgpip::InputError);
-  EXPECT_THROW(sal::combine_eyes(left, cv::Mat1f()), cgpip::InputError);
-  EXPECT_THROW(sal::combine_eyes(left, right, sal::EyeCombination::mean, std::nan("")), cgpip::InputError);
+  EXPECT_THROW(sal::combine_eyes(left, cv::Mat1f(16, 20, 0.0f)), icv::InputError);
+  EXPECT_THROW(sal::combine_eyes(left, cv::Mat1f()), icv::InputError);
+  EXPECT_THROW(sal::combine_eyes(left, right, sal::EyeCombination::mean, std::nan("")), icv::InputError);
 }
 
 TEST(SaliencyMaps, CentrePriorAndCorrelation) {
@@ -258,8 +258,8 @@ TEST(SaliencyMaps, CentrePriorAndCorrelation) {
   EXPECT_NEAR(sal::pearson_cc(negated, g), -1.0, 1e-9);
   EXPECT_NEAR(sal::pearson_cc(sal::centre_gaussian({16, 12}), g), 1.0, 0.01);  // resized to 64x48 first
   EXPECT_EQ(sal::pearson_cc(flat, g), 0.0);
-  EXPECT_THROW(sal::pearson_cc(g, cv::Mat(4, 4, CV_8UC3)), cgpip::InputError);
-  EXPECT_THROW(sal::pearson_cc(cv::Mat1f(), g), cgpip::InputError);
+  EXPECT_THROW(sal::pearson_cc(g, cv::Mat(4, 4, CV_8UC3)), icv::InputError);
+  EXPECT_THROW(sal::pearson_cc(cv::Mat1f(), g), icv::InputError);
 
   // Spectral residual on degenerate images: no crash, no NaN.
   for (const cv::Mat& m :
@@ -268,5 +268,5 @@ TEST(SaliencyMaps, CentrePriorAndCorrelation) {
     EXPECT_EQ(sr.size(), m.size());
     EXPECT_TRUE(cv::checkRange(sr));
   }
-  EXPECT_THROW(sal::spectral_residual(cv::Mat()), cgpip::InputError);
+  EXPECT_THROW(sal::spectral_residual(cv::Mat()), icv::InputError);
 }

@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/saliency/itti.hpp"
 #include "saliency_test_util.hpp"
 
@@ -218,9 +218,9 @@ TEST(SaliencyModel, SameMapSerialAndParallelWhateverTheThreadCount) {
 
 TEST(SaliencyModel, BadAndDegenerateImages) {
   const sal::Model model;
-  EXPECT_THROW(model.compute(cv::Mat()), cgpip::InputError);
-  EXPECT_THROW(model.compute(cv::Mat(10, 10, CV_16UC3, cv::Scalar::all(1))), cgpip::InputError);
-  EXPECT_THROW(model.compute(cv::Mat(10, 10, CV_32FC1, cv::Scalar::all(1))), cgpip::InputError);
+  EXPECT_THROW(model.compute(cv::Mat()), icv::InputError);
+  EXPECT_THROW(model.compute(cv::Mat(10, 10, CV_16UC3, cv::Scalar::all(1))), icv::InputError);
+  EXPECT_THROW(model.compute(cv::Mat(10, 10, CV_32FC1, cv::Scalar::all(1))), icv::InputError);
 
   for (const cv::Size size : {cv::Size(1, 1), cv::Size(2, 1), cv::Size(1, 7), cv::Size(17, 5)}) {
     cv::Mat tiny(size, CV_8UC3);

@@ -12,7 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/geometry/calibration.hpp"
 #include "icv/sim/output.hpp"
 #include "sim_test_util.hpp"
@@ -101,7 +101,7 @@ TEST(SimOutput, EncoderReadingsBetweenFramesCarryTheJointsOfTheirInstant) {
   EXPECT_EQ(icv::hw::EncoderLog::read(o.out / "torso").size(), 12u);
   EXPECT_EQ(truth_lines(o.out).size(), 6u);
   const sim::Simulator teacher(scene, 6, 3, sim::TeacherOptions{});
-  EXPECT_THROW(teacher.encoder_stream(60.0), cgpip::InputError);
+  EXPECT_THROW(teacher.encoder_stream(60.0), icv::InputError);
 }
 
 TEST(SimOutput, TheRecordingReadsBackThroughTheHardwareLayer) {
@@ -287,12 +287,12 @@ TEST(SimOutput, ANonEmptyOutputFolderIsRefusedAndNothingIsWritten) {
   const sim::Simulator s(test_scene(), 2, 1);
   sim::OutputOptions o;
   o.out = dir / "full";
-  EXPECT_THROW(sim::write_output(s, o), cgpip::InputError);
+  EXPECT_THROW(sim::write_output(s, o), icv::InputError);
   o.out = dir.path() / "nosuch" / "rec";
-  EXPECT_THROW(sim::write_output(s, o), cgpip::InputError);
+  EXPECT_THROW(sim::write_output(s, o), icv::InputError);
   o.out = dir / "rec";
   o.teacher_csv = dir.path() / "nosuch" / "rows.csv";
-  EXPECT_THROW(sim::write_output(s, o), cgpip::InputError);
+  EXPECT_THROW(sim::write_output(s, o), icv::InputError);
   std::vector<std::string> left;
   for (const auto& e : fs::directory_iterator(dir.path())) left.push_back(e.path().filename().string());
   EXPECT_EQ(left, std::vector<std::string>{"full"});

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "cgpip/rng.hpp"
+#include "icv/base/rng.hpp"
 #include "icv/sim/motion.hpp"
 #include "sim_test_util.hpp"
 
@@ -28,7 +28,7 @@ sim::FrameTruth render_truth(sim::Scene scene) {
 }
 
 void expect_centred(const sim::Scene& base, int poses, std::uint64_t seed) {
-  cgpip::Rng rng(seed);
+  icv::Rng rng(seed);
   int checked = 0;
   for (int i = 0; i < poses; ++i) {
     const sim::Joints pose = sim::sample_joints(base.motion, base.head_version, rng);

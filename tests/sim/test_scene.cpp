@@ -1,12 +1,12 @@
 // Scenes: the JSON round trip, the random scene (distinct names and colours, objects apart on the
 // table), motion within the joint limits, scripted interpolation, reported encoders, light keys,
-// and every kind of bad scene as a cgpip::InputError naming the field.
+// and every kind of bad scene as a icv::InputError naming the field.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/sim/motion.hpp"
 #include "icv/sim/raycast.hpp"
 #include "sim_test_util.hpp"
@@ -41,7 +41,7 @@ sim::Scene parse(const std::string& text) { return sim::scene_from_json(json::pa
 std::string error_of(const std::string& text) {
   try {
     parse(text);
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     return e.what();
   }
   return "";
@@ -160,8 +160,8 @@ TEST(SimScene, RandomScenesHaveDistinctNamesAndColoursApartOnTheTable) {
   }
   EXPECT_EQ(sim::scene_to_json(sim::random_scene(6, 9)), sim::scene_to_json(sim::random_scene(6, 9)));
   EXPECT_NE(sim::scene_to_json(sim::random_scene(6, 9)), sim::scene_to_json(sim::random_scene(6, 10)));
-  EXPECT_THROW(sim::random_scene(0, 1), cgpip::InputError);
-  EXPECT_THROW(sim::random_scene(13, 1), cgpip::InputError);
+  EXPECT_THROW(sim::random_scene(0, 1), icv::InputError);
+  EXPECT_THROW(sim::random_scene(13, 1), icv::InputError);
 }
 
 TEST(SimScene, BadScenesAreInputErrorsNamingTheField) {
@@ -219,7 +219,7 @@ TEST(SimScene, ACalibrationFileIsReadRelativeToTheScene) {
   try {
     sim::scene_from_json(json::parse(text), "scene.json", "/tmp/icv-sim-nowhere");
     FAIL() << "no error";
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/tmp/icv-sim-nowhere/nosuch.ini"), std::string::npos) << e.what();
   }
 }

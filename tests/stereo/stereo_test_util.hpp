@@ -3,12 +3,17 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "cgpip/dataset.hpp"
 #include "icv/stereo/disparity.hpp"
 #include "icv/stereo/ground_truth.hpp"
 #include "test_support.hpp"
+
+// The test images as 8-bit BGR (an empty image fails the test that reads it).
+inline cv::Mat read_colour(const std::filesystem::path& file) {
+  return cv::imread(file.string(), cv::IMREAD_COLOR);
+}
 
 namespace stereo_test {
 
@@ -22,13 +27,13 @@ struct RealPair {
 
 // aloeL/aloeR.jpg with aloeGT.png (8-bit, value = disparity, 0 = unknown; PROVENANCE.txt).
 inline RealPair load_aloe(const std::filesystem::path& dir) {
-  return {cgpip::read_image(dir / "aloeL.jpg"), cgpip::read_image(dir / "aloeR.jpg"),
+  return {read_colour(dir / "aloeL.jpg"), read_colour(dir / "aloeR.jpg"),
           icv::stereo::read_ground_truth(dir / "aloeGT.png", 1.0)};
 }
 
 // motorcycle_left/right.png with motorcycle_disp.pfm (float, inf = unknown).
 inline RealPair load_motorcycle(const std::filesystem::path& dir) {
-  return {cgpip::read_image(dir / "motorcycle_left.png"), cgpip::read_image(dir / "motorcycle_right.png"),
+  return {read_colour(dir / "motorcycle_left.png"), read_colour(dir / "motorcycle_right.png"),
           icv::stereo::read_ground_truth(dir / "motorcycle_disp.pfm")};
 }
 

@@ -4,6 +4,7 @@
 // with ok = false, a reason and no mask). Never a crash, never a made-up segmentation.
 #include <gtest/gtest.h>
 
+#include "icv/base/error.hpp"
 #include "icv/stereo/segment.hpp"
 #include "stereo_test_util.hpp"
 
@@ -14,7 +15,7 @@ namespace st = icv::stereo;
 std::string segment_error(const cv::Mat& l, const cv::Mat& r, cv::Point fixation) {
   try {
     st::segment_at(l, r, fixation);
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     return e.what();
   }
   return "";

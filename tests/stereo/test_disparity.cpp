@@ -5,6 +5,7 @@
 
 #include <iostream>
 
+#include "icv/base/error.hpp"
 #include "icv/stereo/disparity.hpp"
 #include "icv/stereo/metrics.hpp"
 #include "stereo_test_util.hpp"
@@ -135,7 +136,7 @@ TEST(Disparity, GreyImagesWork) {
 std::string disparity_error(const cv::Mat& l, const cv::Mat& r, const st::DisparityOptions& o = {}) {
   try {
     st::compute_disparity(l, r, o);
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     return e.what();
   }
   return "";

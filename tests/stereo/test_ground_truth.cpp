@@ -8,7 +8,7 @@
 #include <fstream>
 #include <limits>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/stereo/disparity.hpp"
 #include "icv/stereo/ground_truth.hpp"
 #include "stereo_test_util.hpp"
@@ -28,7 +28,7 @@ void write_bytes(const std::string& file, const std::string& bytes) {
 std::string pfm_error(const std::string& file) {
   try {
     st::read_pfm(file);
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     return e.what();
   }
   return "";
@@ -161,20 +161,20 @@ TEST(GroundTruthFiles, BadPngAndExtension) {
   cv::imwrite(dir / "rgb.png", cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
   write_bytes(dir / "junk.png", "not a png");
   write_bytes(dir / "gt.txt", "1 2 3");
-  EXPECT_THROW(st::read_ground_truth(dir / "rgb.png"), cgpip::InputError);
-  EXPECT_THROW(st::read_ground_truth(dir / "junk.png"), cgpip::InputError);
-  EXPECT_THROW(st::read_ground_truth(dir / "gt.txt"), cgpip::InputError);
-  EXPECT_THROW(st::read_ground_truth(dir / "absent.png"), cgpip::InputError);
-  EXPECT_THROW(st::read_disparity_png(dir / "rgb.png", 0.0), cgpip::InputError);
+  EXPECT_THROW(st::read_ground_truth(dir / "rgb.png"), icv::InputError);
+  EXPECT_THROW(st::read_ground_truth(dir / "junk.png"), icv::InputError);
+  EXPECT_THROW(st::read_ground_truth(dir / "gt.txt"), icv::InputError);
+  EXPECT_THROW(st::read_ground_truth(dir / "absent.png"), icv::InputError);
+  EXPECT_THROW(st::read_disparity_png(dir / "rgb.png", 0.0), icv::InputError);
   try {
     st::read_ground_truth(dir / "rgb.png");
-  } catch (const cgpip::InputError& e) {
+  } catch (const icv::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("rgb.png"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("single-channel"), std::string::npos);
   }
   // Writing into a folder that does not exist: an error, no file.
-  EXPECT_THROW(st::write_pfm(dir / "no/such/dir.pfm", sample_map()), cgpip::InputError);
-  EXPECT_THROW(st::write_pfm(dir / "empty.pfm", cv::Mat1f()), cgpip::InputError);
+  EXPECT_THROW(st::write_pfm(dir / "no/such/dir.pfm", sample_map()), icv::InputError);
+  EXPECT_THROW(st::write_pfm(dir / "empty.pfm", cv::Mat1f()), icv::InputError);
 }
 
 }  // namespace

@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <icv/filters.hpp>
+#include <icv/pipeline/filters.hpp>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>

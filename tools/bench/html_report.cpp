@@ -6,7 +6,7 @@
 #include <exception>
 #include <filesystem>
 #include <functional>
-#include <icv/filters.hpp>
+#include <icv/pipeline/filters.hpp>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

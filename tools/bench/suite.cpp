@@ -7,7 +7,7 @@
 #include <cgpip/evaluate.hpp>
 #include <cgpip/genome.hpp>
 #include <chrono>
-#include <icv/prune.hpp>
+#include <icv/codegen/prune.hpp>
 #include <map>
 #include <optional>
 #include <set>

@@ -4,17 +4,25 @@
 #include <filesystem>
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "icv/base/error.hpp"
+#include "icv/base/files.hpp"
+#include "icv/base/time.hpp"
+
+namespace icv {
+class JsonValue;
+}
+
 namespace cgpip {
 
-// An input problem the user can fix (bad file, bad value): tools print what() and exit 2.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+// The shared base library's error, files and time, under the engine's names (icv/base/).
+using icv::InputError;
+using icv::read_json_file;
+using icv::utc_timestamp;
+using icv::write_file_atomically;
+using icv::write_image_atomically;
 
 struct PairPath {
   std::filesystem::path image;
@@ -31,7 +39,7 @@ struct Manifest {
 // Reads a manifest (format "cgpip-dataset", version 1; see docs/dataset-manifest.md).
 // Throws InputError naming the file and the problem.
 Manifest load_manifest(const std::filesystem::path& file);
-class JsonValue;
+using icv::JsonValue;
 // The same from a parsed manifest; pairs resolve against `base`, the name defaults to `default_name`.
 Manifest manifest_from_json(const JsonValue& document, const std::filesystem::path& base,
                             const std::string& default_name);
@@ -64,18 +72,5 @@ std::vector<LabelledImage> load_pairs(const std::vector<PairPath>& pairs, int ma
 // Throws InputError unless the set has at least one object pixel and one background pixel
 // (a single image without the object is a valid negative example).
 void require_both_classes(const std::vector<LabelledImage>& set, const std::string& what);
-
-// Reads a whole JSON document. Throws InputError "[WHAT ]'FILE': cannot open" or "... not valid
-// JSON (...)"; `what` (a flag name, say) prefixes the message when given.
-nlohmann::json read_json_file(const std::filesystem::path& file, const std::string& what = "");
-
-// The current time in ISO 8601 UTC (2026-12-13T21:49:10Z), for provenance fields.
-std::string utc_timestamp();
-
-// Writes bytes to `file` atomically: a temporary file beside it, then rename. Throws InputError
-// naming the file when it cannot be written.
-void write_file_atomically(const std::filesystem::path& file, const std::string& bytes);
-// Encodes an image (format from the extension) and writes it atomically. Throws InputError.
-void write_image_atomically(const std::filesystem::path& file, const cv::Mat& image);
 
 }  // namespace cgpip

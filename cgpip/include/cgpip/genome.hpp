@@ -11,9 +11,15 @@
 #include "cgpip/functions.hpp"
 #include "cgpip/shape.hpp"
 
+namespace icv {
+class JsonValue;
+class Rng;
+}  // namespace icv
+
 namespace cgpip {
 
-class Rng;
+using icv::JsonValue;
+using icv::Rng;
 
 // The 8 genes of one node. A connection gene is an address: 0..6 read an input channel directly
 // (grey, R, G, B, H, S, V), 7 + k reads node k, and node i may only read addresses < 7 + i.
@@ -124,7 +130,6 @@ inline int majority(int members) { return members / 2 + 1; }
 // with a shape step); throws
 // InputError naming `origin` and the problem.
 LoadedGenome genome_from_json(const nlohmann::json& j, const std::string& origin);
-class JsonValue;
 LoadedGenome genome_from_json(const JsonValue& j);
 // The most nodes a genome file may have (a run's --nodes is far below).
 inline constexpr int kMaxGenomeNodes = 100'000;

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
 #include "icv/sim/raycast.hpp"
 
 namespace icv::sim {
@@ -52,8 +52,8 @@ void check_joints(const Joints& joints, geo::HeadVersion version, const std::str
   const JointLimits limits = joint_limits(version);
   const auto check = [&](const char* name, double v, const JointRange& r) {
     if (!std::isfinite(v) || v < r.min || v > r.max) {
-      throw cgpip::InputError(where + ": " + name + " " + number(v) + " deg outside [" + number(r.min) +
-                              ", " + number(r.max) + "]");
+      throw icv::InputError(where + ": " + name + " " + number(v) + " deg outside [" + number(r.min) + ", " +
+                            number(r.max) + "]");
     }
   };
   for (int k = 0; k < 6; ++k)
@@ -66,14 +66,14 @@ void check_joints(const Joints& joints, geo::HeadVersion version, const std::str
   for (const auto eye : {geo::Eye::left, geo::Eye::right}) {
     const double p = geo::eye_pan_deg(eye, joints.head[4], joints.head[5]);
     if (p < pan.min_deg || p > pan.max_deg) {
-      throw cgpip::InputError(where + ": eye pan of the " + geo::to_string(eye) +
-                              " eye (version +- vergence/2) " + number(p) + " deg outside [" +
-                              number(pan.min_deg) + ", " + number(pan.max_deg) + "]");
+      throw icv::InputError(where + ": eye pan of the " + geo::to_string(eye) +
+                            " eye (version +- vergence/2) " + number(p) + " deg outside [" +
+                            number(pan.min_deg) + ", " + number(pan.max_deg) + "]");
     }
   }
 }
 
-Joints sample_joints(const Motion& motion, geo::HeadVersion version, cgpip::Rng& rng) {
+Joints sample_joints(const Motion& motion, geo::HeadVersion version, icv::Rng& rng) {
   const auto& pan = geo::eye_chain(version, geo::Eye::left)[7];
   for (;;) {
     Joints j;
@@ -97,7 +97,7 @@ std::vector<Joints> plan_motion(const Motion& motion, geo::HeadVersion version, 
   std::vector<Motion::Key> keys = motion.keys;
   if (motion.mode == Motion::Mode::random) {
     keys.clear();
-    cgpip::Rng rng(hash_combine(seed, 0x6d6f74696f6eULL));  // "motion"
+    icv::Rng rng(hash_combine(seed, 0x6d6f74696f6eULL));  // "motion"
     for (int f = 0;; f += motion.keyframe_every) {
       keys.push_back({f, sample_joints(motion, version, rng)});
       if (f >= frames - 1) break;

@@ -14,7 +14,8 @@
 #include <sstream>
 #include <system_error>
 
-#include "cgpip/dataset.hpp"
+#include "icv/base/error.hpp"
+#include "icv/base/files.hpp"
 #include "icv/sim/motion.hpp"
 #include "icv/sim/raycast.hpp"
 
@@ -131,24 +132,24 @@ void check_output(const OutputOptions& options) {
   const fs::path& out = options.out;
   const std::string what = "--out '" + out.string() + "'";
   std::error_code ec;
-  if (out.empty()) throw cgpip::InputError("--out: a folder is needed");
+  if (out.empty()) throw icv::InputError("--out: a folder is needed");
   if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out)) throw cgpip::InputError(what + ": exists and is not a folder");
-    if (!fs::is_empty(out, ec)) throw cgpip::InputError(what + ": exists and is not empty");
+    if (!fs::is_directory(out)) throw icv::InputError(what + ": exists and is not a folder");
+    if (!fs::is_empty(out, ec)) throw icv::InputError(what + ": exists and is not empty");
   }
   const fs::path parent = folder_of(out).parent_path();
-  if (!fs::is_directory(parent)) throw cgpip::InputError(what + ": no such folder " + parent.string());
+  if (!fs::is_directory(parent)) throw icv::InputError(what + ": no such folder " + parent.string());
   if (::access(parent.c_str(), W_OK) != 0)
-    throw cgpip::InputError(what + ": the folder " + parent.string() + " is not writable");
+    throw icv::InputError(what + ": the folder " + parent.string() + " is not writable");
   if (options.teacher_csv) {
     const fs::path csv_dir = fs::absolute(*options.teacher_csv).parent_path();
     const std::string t = "--teacher '" + options.teacher_csv->string() + "'";
-    if (fs::is_directory(*options.teacher_csv)) throw cgpip::InputError(t + ": is a folder");
-    if (!fs::is_directory(csv_dir)) throw cgpip::InputError(t + ": no such folder " + csv_dir.string());
-    if (::access(csv_dir.c_str(), W_OK) != 0) throw cgpip::InputError(t + ": the folder is not writable");
+    if (fs::is_directory(*options.teacher_csv)) throw icv::InputError(t + ": is a folder");
+    if (!fs::is_directory(csv_dir)) throw icv::InputError(t + ": no such folder " + csv_dir.string());
+    if (::access(csv_dir.c_str(), W_OK) != 0) throw icv::InputError(t + ": the folder is not writable");
   }
   if (!(options.teacher_noise_px >= 0 && options.teacher_noise_px <= 50)) {
-    throw cgpip::InputError("--teacher-noise: must be in [0, 50] px");
+    throw icv::InputError("--teacher-noise: must be in [0, 50] px");
   }
 }
 
@@ -365,7 +366,7 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
   }
   std::ofstream(dir / "scene.json", std::ios::binary) << scene_json.dump(2) << "\n";
   temp.commit(out);
-  if (options.teacher_csv) cgpip::write_file_atomically(*options.teacher_csv, csv);
+  if (options.teacher_csv) icv::write_file_atomically(*options.teacher_csv, csv);
   return summary;
 }
 

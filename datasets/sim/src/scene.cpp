@@ -6,8 +6,8 @@
 #include <set>
 #include <sstream>
 
-#include "cgpip/dataset.hpp"
-#include "cgpip/rng.hpp"
+#include "icv/base/error.hpp"
+#include "icv/base/rng.hpp"
 #include "icv/sim/motion.hpp"
 #include "icv/sim/raycast.hpp"
 
@@ -20,7 +20,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 [[noreturn]] void fail(const std::string& name, const std::string& message) {
-  throw cgpip::InputError(name + ": " + message);
+  throw icv::InputError(name + ": " + message);
 }
 
 // Colours far apart in hue and lightness, so that a colour filter can tell every object apart.
@@ -217,7 +217,7 @@ void validate(const Scene& scene, const std::string& name) {
     for (std::size_t k = 0; k < m.keys.size(); ++k) {
       const std::string where = name + ": motion.keys[" + std::to_string(k) + "]";
       if (k > 0 && m.keys[k].frame <= m.keys[k - 1].frame)
-        throw cgpip::InputError(where + ": frames must increase");
+        throw icv::InputError(where + ": frames must increase");
       check_joints(m.keys[k].joints, scene.head_version, where);
     }
   }
@@ -235,10 +235,10 @@ void validate(const Scene& scene, const std::string& name) {
 
 Scene random_scene(int count, std::uint64_t seed) {
   if (count < 1 || count > static_cast<int>(kPalette.size())) {
-    throw cgpip::InputError("--objects " + std::to_string(count) + ": must be 1.." +
-                            std::to_string(kPalette.size()));
+    throw icv::InputError("--objects " + std::to_string(count) + ": must be 1.." +
+                          std::to_string(kPalette.size()));
   }
-  cgpip::Rng rng(hash_combine(seed, 0x7363656e65ULL));  // "scene"
+  icv::Rng rng(hash_combine(seed, 0x7363656e65ULL));  // "scene"
   Scene scene;
   scene.cameras = simulator_cameras();
   // The light drifts every 2 s between warm and cold, dim and bright.

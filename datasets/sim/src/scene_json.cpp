@@ -7,8 +7,9 @@
 #include <set>
 #include <sstream>
 
-#include "cgpip/dataset.hpp"
-#include "cgpip/json_reader.hpp"
+#include "icv/base/error.hpp"
+#include "icv/base/files.hpp"
+#include "icv/base/json_reader.hpp"
 #include "icv/sim/scene.hpp"
 
 namespace icv::sim {
@@ -27,11 +28,11 @@ class Reader {
   explicit Reader(std::string name) : name_(std::move(name)) {}
 
   [[noreturn]] void fail(const std::string& where, const std::string& message) const {
-    throw cgpip::InputError(name_ + ": " + (where.empty() ? "" : where + ": ") + message);
+    throw icv::InputError(name_ + ": " + (where.empty() ? "" : where + ": ") + message);
   }
 
   // The checked accessor at `where` (a JSON path) in this scene.
-  cgpip::JsonValue at(const json& j, const std::string& where) const { return {j, name_, where}; }
+  icv::JsonValue at(const json& j, const std::string& where) const { return {j, name_, where}; }
 
   void only(const json& j, const std::string& where, std::initializer_list<std::string_view> keys) const {
     at(j, where).only(keys);
@@ -43,7 +44,7 @@ class Reader {
 
   std::vector<double> numbers(const json& j, const std::string& where, std::size_t n) const {
     std::vector<double> v;
-    for (const cgpip::JsonValue& e : at(j, where).elements(n, n)) v.push_back(e.number());
+    for (const icv::JsonValue& e : at(j, where).elements(n, n)) v.push_back(e.number());
     return v;
   }
 
@@ -91,7 +92,7 @@ geo::PinholeCamera camera_from(const Reader& r, const json& j, const std::string
     return j.contains(key) ? r.number(j[key], where + "." + key) : 0.0;
   };
   try {
-    const cgpip::JsonValue camera = r.at(j, where);
+    const icv::JsonValue camera = r.at(j, where);
     return geo::PinholeCamera(camera.require<int>("w", 1, kMaxImageSide),
                               camera.require<int>("h", 1, kMaxImageSide), get("fx"), get("fy"), get("cx"),
                               get("cy"), geo::Distortion{opt("k1"), opt("k2"), opt("p1"), opt("p2")});
@@ -142,7 +143,7 @@ geo::StereoCalibration cameras_from(const Reader& r, const json& j, const std::f
 Vec3 position(const Reader& r, const json& j, const std::string& where, double on_table_z) {
   if (!j.is_array() || (j.size() != 2 && j.size() != 3)) {
     r.fail(where,
-           "expected [x, y] (standing on the table) or [x, y, z] (its centre), got " + cgpip::json_kind(j));
+           "expected [x, y] (standing on the table) or [x, y, z] (its centre), got " + icv::json_kind(j));
   }
   const auto v = r.numbers(j, where, j.size());
   return Vec3(v[0], v[1], v.size() == 3 ? v[2] : on_table_z);
@@ -345,7 +346,7 @@ Scene scene_from_json(const json& j, const std::string& name, const std::filesys
 }
 
 Scene read_scene(const std::filesystem::path& file) {
-  const json j = cgpip::read_json_file(file, "--scene");
+  const json j = icv::read_json_file(file, "--scene");
   return scene_from_json(j, file.string(), file.parent_path());
 }
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "cgpip/dataset.hpp"
-#include "cgpip/rng.hpp"
+#include "icv/base/error.hpp"
+#include "icv/base/rng.hpp"
 #include "icv/sim/motion.hpp"
 
 namespace icv::sim {
@@ -60,7 +60,7 @@ std::vector<EyeTruth> mask_truth(const EyeRender& render, std::size_t objects) {
 
 Simulator::Simulator(Scene scene, int frames, std::uint64_t seed, std::optional<TeacherOptions> teacher)
     : scene_(std::move(scene)), frames_(frames), seed_(seed), kinematics_(scene_.head_version) {
-  if (frames_ < 1) throw cgpip::InputError("frames: at least 1");
+  if (frames_ < 1) throw icv::InputError("frames: at least 1");
   validate(scene_, "the scene");
   renderer_ = std::make_unique<Renderer>(scene_);
   centres_.assign(static_cast<std::size_t>(frames_), {});
@@ -78,9 +78,8 @@ Simulator::Simulator(Scene scene, int frames, std::uint64_t seed, std::optional<
 double Simulator::stamp(int frame) const { return recorded_value(scene_.start_time + frame / scene_.fps); }
 
 std::vector<Simulator::EncoderSample> Simulator::encoder_stream(double rate_hz) const {
-  if (teacher_)
-    throw cgpip::InputError("--encoder-rate: not in teacher mode (its poses jump between frames)");
-  if (!(rate_hz > 0)) throw cgpip::InputError("--encoder-rate: expected a positive rate in Hz");
+  if (teacher_) throw icv::InputError("--encoder-rate: not in teacher mode (its poses jump between frames)");
+  if (!(rate_hz > 0)) throw icv::InputError("--encoder-rate: expected a positive rate in Hz");
   std::vector<EncoderSample> out;
   const double duration = frames_ / scene_.fps;
   // The motion one frame on, for the readings after the last frame (the keys drawn so far are
@@ -177,9 +176,9 @@ bool Simulator::seen_whole(int frame, int object, const std::array<cv::Rect, 2>&
 }
 
 void Simulator::plan_teacher(const TeacherOptions& options) {
-  if (options.poses_per_target < 1) throw cgpip::InputError("--poses-per-target: at least 1");
+  if (options.poses_per_target < 1) throw icv::InputError("--poses-per-target: at least 1");
   if (!(options.min_distance > 0 && options.min_distance <= options.max_distance)) {
-    throw cgpip::InputError("--distance: expected 0 < MIN <= MAX");
+    throw icv::InputError("--distance: expected 0 < MIN <= MAX");
   }
   if (options.object.empty()) {
     teacher_object_ = 0;
@@ -194,11 +193,11 @@ void Simulator::plan_teacher(const TeacherOptions& options) {
       if (scene_.objects[k].name == options.object) teacher_object_ = static_cast<int>(k);
     }
     if (teacher_object_ < 0)
-      throw cgpip::InputError("--teacher-object: the scene has no object '" + options.object + "'");
+      throw icv::InputError("--teacher-object: the scene has no object '" + options.object + "'");
   }
   const Object& object = scene_.objects[static_cast<std::size_t>(teacher_object_)];
   const double r = object.bounding_radius();
-  cgpip::Rng rng(hash_combine(seed_, kTeacherTag));
+  icv::Rng rng(hash_combine(seed_, kTeacherTag));
   joints_.assign(static_cast<std::size_t>(frames_), Joints{});
   targets_.assign(static_cast<std::size_t>(frames_), -1);
   const geo::EyePoses zero = kinematics_.eye_poses(geo::Encoders{});
@@ -265,9 +264,9 @@ void Simulator::plan_teacher(const TeacherOptions& options) {
     if (rows > 0) {
       ++target, fruitless = 0;
     } else if (++fruitless > 200) {
-      throw cgpip::InputError("teacher mode: no pose within the motion ranges sees '" + object.name +
-                              "' whole in both eyes at " + std::to_string(options.min_distance) + "-" +
-                              std::to_string(options.max_distance) + " m");
+      throw icv::InputError("teacher mode: no pose within the motion ranges sees '" + object.name +
+                            "' whole in both eyes at " + std::to_string(options.min_distance) + "-" +
+                            std::to_string(options.max_distance) + " m");
     }
   }
 }

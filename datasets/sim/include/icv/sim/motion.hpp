@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cgpip/rng.hpp"
+#include "icv/base/rng.hpp"
 #include "icv/sim/scene.hpp"
 
 namespace icv::sim {
@@ -24,11 +24,11 @@ struct JointLimits {
 };
 JointLimits joint_limits(geometry::HeadVersion version);
 
-// Throws cgpip::InputError "WHERE: neck pitch -45 deg outside [-40, 30]" (or the eye pan's limit).
+// Throws icv::InputError "WHERE: neck pitch -45 deg outside [-40, 30]" (or the eye pan's limit).
 void check_joints(const Joints& joints, geometry::HeadVersion version, const std::string& where);
 
 // A pose drawn uniformly from the ranges (redrawn until the eye pans are within their limits).
-Joints sample_joints(const Motion& motion, geometry::HeadVersion version, cgpip::Rng& rng);
+Joints sample_joints(const Motion& motion, geometry::HeadVersion version, icv::Rng& rng);
 
 // The true joints of frames 0..frames-1.
 std::vector<Joints> plan_motion(const Motion& motion, geometry::HeadVersion version, int frames,

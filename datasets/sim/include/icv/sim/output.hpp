@@ -31,7 +31,7 @@ struct OutputOptions {
   double camera_latency_s = 0.0;
 };
 
-// Throws cgpip::InputError naming the flag unless the outputs can be written: --out must not
+// Throws icv::InputError naming the flag unless the outputs can be written: --out must not
 // exist or be an empty folder, in an existing folder; the teacher CSV's folder must exist.
 void check_output(const OutputOptions& options);
 

@@ -148,7 +148,7 @@ struct Scene {
 inline constexpr int kMaxObjects = 32;
 
 // A scene from its JSON; `name` (the file) prefixes messages and relative calibration paths are
-// resolved against `base_dir`. Missing fields take the defaults above. Throws cgpip::InputError
+// resolved against `base_dir`. Missing fields take the defaults above. Throws icv::InputError
 // naming the file and the field for an unknown kind or texture, a bad value, a duplicate name,
 // joints outside their limits, or too many objects.
 Scene scene_from_json(const nlohmann::json& j, const std::string& name,
@@ -162,7 +162,7 @@ nlohmann::json scene_to_json(const Scene& scene);
 Scene random_scene(int count, std::uint64_t seed);
 
 // Checks what JSON reading cannot: unique names, positive sizes, joint ranges within the limits,
-// cameras of one size. Throws cgpip::InputError prefixed with `name`.
+// cameras of one size. Throws icv::InputError prefixed with `name`.
 void validate(const Scene& scene, const std::string& name);
 
 }  // namespace icv::sim

@@ -68,7 +68,7 @@ struct TeacherOptions {
 
 class Simulator {
  public:
-  // Throws cgpip::InputError for a scene that fails validate(), a bad teacher object, or when no
+  // Throws icv::InputError for a scene that fails validate(), a bad teacher object, or when no
   // pose sees the teacher's object.
   Simulator(Scene scene, int frames, std::uint64_t seed,
             std::optional<TeacherOptions> teacher = std::nullopt);
@@ -88,7 +88,7 @@ class Simulator {
   // Encoder readings at `rate_hz`, independent of the frames as a robot's state ports are: the
   // first half a period after frame 0, the last before the recording ends; the joints at each
   // reading's instant (the motion between frames is linear), as reported (offsets, noise).
-  // Throws cgpip::InputError in teacher mode, whose poses jump from frame to frame.
+  // Throws icv::InputError in teacher mode, whose poses jump from frame to frame.
   struct EncoderSample {
     double stamp = 0.0;
     Joints reported;

@@ -1,0 +1,110 @@
+// Autonomous learning, as in the publications' experiment: saliency picks the most interesting
+// point of the scene, the object there is segmented roughly (stereo features, or a dense colour or
+// disparity region: icv/autolearn/region.hpp, whichever agrees across the eyes and views), that
+// rough segmentation becomes the training set of CGP-IP, and inhibition of return moves attention
+// on to the next object, so that one detector is learnt per object without a human mask.
+//
+// The training set of an object is its stereo view: the left image with the rough mask
+// (stereo::SegmentResult::training_mask: 255 object, 128 don't care, 0 background) and the right
+// image with the same mask moved by the disparity (Attempt::shift). Everything is deterministic
+// for a seed; the evolution's result does not depend on the thread count.
+#pragma once
+
+#include <cgpip/dataset.hpp>
+#include <cgpip/evaluate.hpp>
+#include <cgpip/evolve.hpp>
+#include <functional>
+#include <icv/autolearn/region.hpp>
+#include <icv/saliency/attention.hpp>
+#include <icv/saliency/itti.hpp>
+#include <icv/stereo/segment.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace icv::autolearn {
+
+struct Options {
+  int objects = 3;       // detectors to learn
+  int max_attempts = 0;  // fixations tried in all (0: 3 per object)
+  saliency::ModelOptions saliency;
+  saliency::AttentionOptions attention;  // ior_decay_s infinite by default here: a still scene
+  double centre_prior = 0.0;
+  stereo::SegmentOptions segment;
+  // How the object at a fixation is segmented: "features" (the stereo-feature cluster only, as the
+  // publications), "dense" (the region candidates of region.hpp only) or "auto" (both; the dense
+  // region when it agrees across the eyes and is not a fragment of the feature cluster's object).
+  std::string segmentation = "auto";
+  RegionOptions region;
+  cgpip::EvolveConfig evolve;  // the budget (max_evals / time_budget) is per object
+  cgpip::AugmentConfig augment;
+  int max_side = 320;  // the working scale of the evolution
+  // A detector whose training MCC stays under this is not kept: the rough mask was not an object
+  // the function set can separate (a shadow, a patch of table), and a weak detector is worse than none.
+  double min_training_mcc = 0.7;
+  // A region more than this share of which (of the smaller of the two) lies in an earlier object's
+  // rough mask, or more than this share of which lies in the blobs that object's detector finds in
+  // the first view touching that mask, is that object again (a part, then the whole): skipped. 1
+  // turns the check off: the default, since keeping the first of the two (often the part) cost a
+  // good detector on the random-scene benchmark (docs/benchmarks.md, "An object learnt once").
+  double max_overlap = 1.0;
+  Options();
+};
+
+// One stereo view of the scene (rectified, or near enough for an epipolar band).
+struct View {
+  cv::Mat left, right;  // 8-bit BGR, same size
+  double time_s = 0.0;
+  std::optional<saliency::ViewPose> pose;  // of the left camera, for inhibition in the root frame
+};
+
+// One fixation and what came of it.
+struct Attempt {
+  int index = 0;  // 1, 2, ...
+  saliency::Winner fixation;
+  stereo::SegmentResult segment;   // the chosen segmentation (the feature counts are the cluster's)
+  std::string segmentation;        // which: "features", "colour-10", "grabcut-disparity", ... ("" none)
+  std::vector<std::string> tried;  // every segmentation tried and what came of it, one line each
+  cv::Point2f shift;               // the right eye's mask is the left one moved by this
+  bool learned = false;
+  std::string reason;  // why not, when !learned
+};
+
+struct LearnedObject {  // also kept in Report::rejected when its training MCC is too low
+  int attempt = 0;      // index of the Attempt it came from
+  std::string name;     // object-01, object-02, ...
+  std::vector<cgpip::LabelledImage> training;  // left and right of each view used, at their own size
+  std::vector<int> views;                      // the views they came from
+  cgpip::Genome genome;
+  cgpip::Evaluation evaluation;  // on the training set (don't-care pixels left out)
+  cgpip::EvolveStats stats;
+  cgpip::StopReason stop = cgpip::StopReason::kMaxEvals;
+};
+
+struct Report {
+  std::vector<Attempt> attempts;
+  std::vector<LearnedObject> objects;
+  std::vector<LearnedObject> rejected;  // evolved, but under min_training_mcc
+  cv::Mat1f saliency;                   // the map attention started from
+  std::string stopped;  // why the loop ended: "learned N objects", "nothing salient left", ...
+};
+
+// Called as the loop goes: "fixation 2 at (153, 98): segmented 41 matches, learning ...".
+using Progress = std::function<void(const std::string&)>;
+
+// Attention runs on views[0]; the other views (the same scene later: another pose, other light)
+// add training images: each object is segmented in them too, at its fixation (re-projected from
+// its 3D point when both views have a pose, else at the same pixel), and a view where that fails
+// is left out for that object. More views, better generalisation: the publications trained on
+// two images.
+// Throws icv::InputError for no views, images that are empty, not 8-bit BGR or of different
+// sizes, and for options out of range; an empty scene, a failed segmentation or a cluster too small
+// to train on are Attempts with a reason, never a detector.
+Report learn(const std::vector<View>& views, const Options& options, const Progress& progress = {},
+             const std::atomic<bool>* interrupt = nullptr);
+
+// The right eye's training mask from the left one: moved by -disparity in x (x_right = x_left - d),
+// 0 where nothing moved in.
+cv::Mat1b shift_mask(const cv::Mat1b& left_mask, float disparity);
+
+}  // namespace icv::autolearn

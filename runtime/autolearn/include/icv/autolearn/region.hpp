@@ -1,0 +1,87 @@
+// Dense segmentation of the object at a fixation, for objects with or without texture (issue 20).
+//
+// The sparse FAST/Gabor clusters of stereo::segment_at need corners on the object; a plain-coloured
+// box, cup or ball has none inside its outline. Here the candidates are dense regions around the
+// fixation, each made in the left eye and then made again, independently, in the right eye at the
+// place the left region matches (a masked template match along the epipolar band):
+//
+//  - colour: a flood fill of the smoothed Lab image from the fixation's colour, at a few tolerances;
+//  - grabcut: OpenCV's grabCut seeded by the dense SGBM disparity region at the fixation (pixels
+//    connected to it at its disparity) or by the colour region, the fixation itself sure object.
+//
+// A candidate's eye agreement is the IoU of the left mask moved by the match with the right one;
+// across views, the area it has in each view. Regions that are the table, the wall or a shadow
+// (too large, running along the image's sides, or of their surround's hue and not brighter) are
+// recognised and named, never chosen.
+//
+// All pixels are those of the images given; the work is done at `working_width`.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace icv::autolearn {
+
+struct RegionOptions {
+  int working_width = 320;
+  std::vector<double> colour_tolerances{6, 10, 15};  // a, b units of 8-bit Lab; L gets 2.5x
+  int max_disparity = 48;                            // |x_left - x_right| searched, working pixels
+  int epipolar_band = 8;                             // rows searched either side, working pixels
+  double disparity_tolerance = 1.5;                  // the disparity region, working pixels
+  double min_area = 0.004;                           // of the image: smaller is no object to learn
+  double max_area = 0.20;                            // of the image: larger is the table or the wall
+  double min_eye_agreement = 0.6;                    // IoU of the two eyes' masks
+  bool grabcut = true;
+  // With segmentation "auto", a dense region must cover this much of the feature cluster's hull
+  // (when there is one) to be chosen over it: less is a part of a textured object.
+  // A region whose score (eye agreement x views) reaches strong_score needs to cover only half.
+  double min_hull_cover = 0.8;
+  double strong_score = 0.85;
+};
+
+// One candidate segmentation of one view.
+struct RegionCandidate {
+  std::string method;        // "colour-6", "grabcut-disparity", ...
+  cv::Mat1b left;            // 255 object, 0 not; input pixels
+  cv::Mat1b right;           // the same object segmented in the right eye
+  cv::Point2f shift;         // right = left + shift (x: minus the disparity), input pixels
+  double eye_agreement = 0;  // IoU(left moved by shift, right)
+  double area = 0;           // share of the image
+  std::string background;    // why it is the table, the wall or a shadow; "" when it is not
+  bool surface = false;      // too large or along the image's sides: the table or the wall
+  bool usable() const { return background.empty() && eye_agreement > 0; }
+};
+
+// Every candidate at `fixation` (left-image pixels) of an 8-bit BGR pair. Throws icv::InputError
+// for empty images, images of different sizes or types, or a fixation outside the image.
+std::vector<RegionCandidate> region_candidates(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
+                                               const RegionOptions& options = {});
+
+// The same method as `like` (its name) at another fixation, e.g. in another view; an empty
+// candidate (method "") when that method makes nothing there.
+RegionCandidate region_candidate(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
+                                 const std::string& method, const RegionOptions& options = {});
+
+// Where the object `mask` of `image` (fixated at `fixation`) is in `other`, another view of the same
+// scene (the head moved, the light changed): a masked normalised-correlation match of the object and
+// its rim within `radius` pixels; the fixation's pixel there, or nullopt when no place correlates
+// at `min_correlation`.
+std::optional<cv::Point> find_again(const cv::Mat& image, const cv::Mat1b& mask, cv::Point fixation,
+                                    const cv::Mat& other, int radius, double min_correlation = 0.6,
+                                    const RegionOptions& options = {});
+
+// Why the region `mask` (255 object) of `image` is the table, the wall or a shadow rather than an
+// object: too large, running along the image's sides, or of its surround's hue and not brighter;
+// "" when none of these.
+std::string background_of(const cv::Mat& image, const cv::Mat1b& mask, const RegionOptions& options = {});
+
+// The training mask of a dense region: 255 on the object shrunk by 2 px, 0 beyond `band` px around
+// it, 128 (don't care) between: the outline of a rough mask is never trusted to the pixel.
+cv::Mat1b region_training_mask(const cv::Mat1b& object, int band);
+
+// `mask` moved by (dx, dy), 0 where nothing moved in.
+cv::Mat1b shift_mask(const cv::Mat1b& mask, cv::Point2f shift);
+
+}  // namespace icv::autolearn

@@ -1,0 +1,240 @@
+#include "icv/autolearn/autolearn.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "choose.hpp"
+#include "icv/autolearn/checks.hpp"
+#include "icv/saliency/maps.hpp"
+
+namespace icv::autolearn {
+
+Options::Options() {
+  // A still scene: a place once visited stays visited for the whole session.
+  attention.ior_decay_s = std::numeric_limits<double>::infinity();
+  attention.min_saliency = 0.05;
+  // The iCub's eyes verge rather than being rectified: what is nearer than the fixation distance has
+  // a positive disparity, what is farther a negative one, and the rows differ by a few pixels.
+  segment.matching.min_disparity = -48.0;
+  segment.matching.max_disparity = 48.0;
+  segment.matching.epipolar_band = 8.0;
+  // Objects a few tens of pixels wide at 320x240 carry few strong corners: a lower FAST threshold
+  // and a smaller cluster still give a usable rough mask (the margin absorbs the rest).
+  segment.features.fast_threshold = 10;
+  segment.min_cluster_matches = 5;
+}
+
+cv::Mat1b shift_mask(const cv::Mat1b& left_mask, float disparity) {
+  cv::Mat1b out(left_mask.size(), uchar{0});
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, -static_cast<double>(disparity), 0, 1, 0);
+  cv::warpAffine(left_mask, out, m, left_mask.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return out;
+}
+
+namespace {
+
+void check(const View& view, const Options& o) {
+  if (view.left.empty() || view.right.empty())
+    throw icv::InputError("autolearn: an image of the stereo view is empty");
+  if (view.left.type() != CV_8UC3 || view.right.type() != CV_8UC3)
+    throw icv::InputError("autolearn: the stereo view's images must be 8-bit colour");
+  if (view.left.size() != view.right.size()) {
+    throw icv::InputError("autolearn: the left image is " + std::to_string(view.left.cols) + "x" +
+                          std::to_string(view.left.rows) + " and the right " +
+                          std::to_string(view.right.cols) + "x" + std::to_string(view.right.rows) +
+                          ": a stereo pair must be of one size");
+  }
+  if (o.objects < 1) throw icv::InputError("--objects: at least 1");
+  if (o.max_attempts < 0) throw icv::InputError("--max-attempts: not negative");
+  if (o.max_side < 0) throw icv::InputError("--max-side: not negative");
+  if (!(o.centre_prior >= 0 && o.centre_prior <= 1)) throw icv::InputError("--centre-prior: within 0..1");
+  if (!(o.min_training_mcc >= 0 && o.min_training_mcc <= 1)) throw icv::InputError("--min-mcc: within 0..1");
+  if (!(o.max_overlap >= 0 && o.max_overlap <= 1)) throw icv::InputError("--max-overlap: within 0..1");
+  if (o.segmentation != "auto" && o.segmentation != "features" && o.segmentation != "dense")
+    throw icv::InputError("--segmentation: auto, features or dense, not '" + o.segmentation + "'");
+  cgpip::validate(o.evolve);
+}
+
+std::string pixel_text(const cv::Point2d& p) {
+  std::ostringstream s;
+  s << "(" << std::lround(p.x) << ", " << std::lround(p.y) << ")";
+  return s.str();
+}
+
+// Both classes, and enough of each, or the evolution learns nothing useful.
+std::string training_problem(const std::vector<cgpip::LabelledImage>& set) {
+  long object = 0, background = 0;
+  for (const auto& li : set) {
+    object += cv::countNonZero(li.mask == 255);
+    background += cv::countNonZero(li.mask == 0);
+  }
+  if (object < 50) return "the rough mask has too few object pixels to train on";
+  if (background < 50) return "the rough mask leaves too little background to train on";
+  return "";
+}
+
+}  // namespace
+
+Report learn(const std::vector<View>& views, const Options& options, const Progress& progress,
+             const std::atomic<bool>* interrupt) {
+  if (views.empty()) throw icv::InputError("autolearn: no stereo view to learn from");
+  for (const auto& v : views) check(v, options);
+  for (const auto& v : views) {
+    if (v.left.size() != views[0].left.size())
+      throw icv::InputError("autolearn: the learning views differ in size");
+  }
+  const View& view = views[0];
+  const auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  Report report;
+  const saliency::Model model(options.saliency);
+  cv::Mat1f map = saliency::combine_eyes(model.compute(view.left), model.compute(view.right));
+  if (options.centre_prior > 0) map = saliency::apply_centre_prior(map, options.centre_prior);
+  report.saliency = map.clone();
+  saliency::Attention attention(options.attention);
+  const int max_attempts = options.max_attempts > 0 ? options.max_attempts : 3 * options.objects;
+  const cv::Size size = view.left.size();
+  const double sx = static_cast<double>(map.cols) / size.width,
+               sy = static_cast<double>(map.rows) / size.height;
+
+  while (static_cast<int>(report.objects.size()) < options.objects) {
+    if (interrupt && interrupt->load()) {
+      report.stopped = "interrupted";
+      break;
+    }
+    if (static_cast<int>(report.attempts.size()) >= max_attempts) {
+      report.stopped = "no more attempts (" + std::to_string(max_attempts) + ")";
+      break;
+    }
+    const auto winner = attention.next_winner(map, size, view.time_s, view.pose);
+    if (!winner) {
+      report.stopped = "nothing salient left";
+      break;
+    }
+    Attempt a;
+    a.index = static_cast<int>(report.attempts.size()) + 1;
+    a.fixation = *winner;
+    const cv::Point fixation(std::clamp(static_cast<int>(std::lround(winner->pixel.x)), 0, size.width - 1),
+                             std::clamp(static_cast<int>(std::lround(winner->pixel.y)), 0, size.height - 1));
+    a.segment = stereo::segment_at(view.left, view.right, fixation, options.segment);
+    Choice choice = choose(views, *winner, fixation, a.segment, options, a.tried);
+    if (choice.method.empty()) {
+      a.reason = choice.reason;
+      say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.reason);
+      report.attempts.push_back(std::move(a));
+      continue;
+    }
+    a.segmentation = choice.method;
+    if (choice.method != "features") {
+      describe(a.segment, choice.left, options.segment.margin);
+      a.shift = choice.shift;
+    } else {
+      a.shift = cv::Point2f(-a.segment.disparity, 0.0f);
+    }
+    // The whole object is attended now, not just the disk around the fixation.
+    const cv::Rect r = a.segment.rough;
+    const cv::Rect cells(static_cast<int>(std::floor(r.x * sx)), static_cast<int>(std::floor(r.y * sy)),
+                         static_cast<int>(std::ceil(r.width * sx)) + 1,
+                         static_cast<int>(std::ceil(r.height * sy)) + 1);
+    map(cells & cv::Rect(0, 0, map.cols, map.rows)) = 0.0f;
+    cv::Mat1b core;
+    cv::compare(a.segment.training_mask, 255, core, cv::CMP_EQ);
+    // Off (1) by default: no earlier detector is run then.
+    const std::string again =
+        options.max_overlap < 1.0
+            ? learnt_already(core, view.left, report.objects, options.max_side, options.max_overlap)
+            : std::string();
+    if (!again.empty()) {
+      a.reason = "skipped: " + again;
+      say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.reason);
+      report.attempts.push_back(std::move(a));
+      continue;
+    }
+
+    LearnedObject object;
+    object.attempt = a.index;
+    object.name = cv::format("object-%02d", static_cast<int>(report.objects.size()) + 1);
+    object.training.push_back({view.left.clone(), a.segment.training_mask.clone(), object.name + "/left"});
+    object.training.push_back(
+        {view.right.clone(), shift_mask(a.segment.training_mask, a.shift), object.name + "/right"});
+    object.views.push_back(0);
+    for (std::size_t k = 1; k < views.size(); ++k) {
+      const std::string tag = object.name + "/view" + std::to_string(k);
+      if (choice.method != "features") {
+        const RegionCandidate& c = choice.in_views[k];
+        const RegionCandidate& first = choice.in_views[0];
+        const double ratio = std::min(c.area, first.area) / std::max({c.area, first.area, 1e-9});
+        if (!c.usable() || c.eye_agreement < options.region.min_eye_agreement || ratio < 0.5) {
+          say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + choice.method +
+              " does not segment it there (view left out)");
+          continue;
+        }
+        const cv::Mat1b mask = region_training_mask(c.left, options.segment.margin / 2);
+        object.training.push_back({views[k].left.clone(), mask, tag + "/left"});
+        object.training.push_back({views[k].right.clone(), shift_mask(mask, c.shift), tag + "/right"});
+        object.views.push_back(static_cast<int>(k));
+        continue;
+      }
+      cv::Mat1b hull(view.left.size(), uchar{0});
+      if (a.segment.hull.size() >= 3) cv::fillConvexPoly(hull, a.segment.hull, cv::Scalar(255));
+      const auto at = fixation_in(views[k], *winner, view, hull);
+      if (!at) continue;
+      const stereo::SegmentResult seg =
+          stereo::segment_at(views[k].left, views[k].right, *at, options.segment);
+      if (!seg.ok) {
+        say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + seg.reason +
+            " (view left out)");
+        continue;
+      }
+      object.training.push_back({views[k].left.clone(), seg.training_mask.clone(), tag + "/left"});
+      object.training.push_back(
+          {views[k].right.clone(), shift_mask(seg.training_mask, seg.disparity), tag + "/right"});
+      object.views.push_back(static_cast<int>(k));
+    }
+    if (const std::string problem = training_problem(object.training); !problem.empty()) {
+      a.reason = problem;
+      say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + problem);
+      report.attempts.push_back(std::move(a));
+      continue;
+    }
+    say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.segmentation +
+        ", object " + std::to_string(a.segment.object.width) + "x" + std::to_string(a.segment.object.height) +
+        " px, learning " + object.name);
+    std::vector<cgpip::LabelledImage> scaled;
+    for (const auto& li : object.training) {
+      scaled.push_back({cgpip::to_working_scale(li.image, options.max_side),
+                        cgpip::mask_to_working_scale(li.mask, options.max_side), li.name});
+    }
+    cgpip::EvolveConfig evolve = options.evolve;
+    evolve.seed = options.evolve.seed + 1000003ULL * static_cast<std::uint64_t>(a.index);
+    const cgpip::TrainingSet set = cgpip::make_training_set(scaled, options.augment, evolve.seed);
+    cgpip::Evolution evolution(set, evolve);
+    object.stop = evolution.run({}, interrupt);
+    object.genome = evolution.best();
+    object.evaluation = evolution.best_evaluation();
+    object.stats = evolution.stats();
+    const std::string mcc = cv::format("%.3f", std::abs(object.evaluation.mcc));
+    if (std::abs(object.evaluation.mcc) < options.min_training_mcc) {
+      a.reason = "the evolved detector separates the rough mask with MCC " + mcc + " only (" +
+                 cv::format("%.2f", options.min_training_mcc) + " needed)";
+      say("fixation " + std::to_string(a.index) + ": " + a.reason + ", not kept");
+      report.attempts.push_back(std::move(a));
+      report.rejected.push_back(std::move(object));
+      continue;
+    }
+    a.learned = true;
+    say(object.name + ": training MCC " + mcc + " after " + std::to_string(object.stats.evaluations) +
+        " evaluations");
+    report.attempts.push_back(std::move(a));
+    report.objects.push_back(std::move(object));
+  }
+  if (report.stopped.empty())
+    report.stopped = "learned " + std::to_string(report.objects.size()) + " objects";
+  return report;
+}
+
+}  // namespace icv::autolearn
