@@ -8,7 +8,7 @@ DEMO := out/demo
 # The unit-test programs (ctest label "unit"): what `make sanitize` builds and runs under ASan+UBSan.
 UNIT_TESTS := test_base test_cgpip test_json test_icimage test_pipeline test_hardware test_geometry test_yarp test_world test_stereo test_sim test_saliency
 
-.PHONY: all deps build test stress-test stress-test-live demo bench sanitize fuzz format clean
+.PHONY: all deps build test stress-test stress-test-live demo bench sanitize fuzz format clean architecture
 
 all: build
 
@@ -94,3 +94,7 @@ format:
 
 clean:
 	rm -rf $(BUILD) build-asan out
+
+# docs/architecture.md's library graph, regenerated from CMake's graph (cmake/architecture.cmake).
+architecture:
+	cmake -DMODE=write -DSOURCE=$(CURDIR) -DWORK=$(abspath $(BUILD))/architecture -P cmake/architecture.cmake

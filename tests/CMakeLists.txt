@@ -102,3 +102,9 @@ icv_add_test_dir(autolearn test_autolearn e2e cgpip icv_autolearn)
 if(TARGET test_autolearn)
   add_dependencies(test_autolearn icv-autolearn icv-sim)
 endif()
+
+# docs/architecture.md's library graph is the targets' graph (cmake --graphviz in a scratch folder).
+add_test(NAME Architecture.DocumentedGraphIsTheBuildGraph
+  COMMAND ${CMAKE_COMMAND} -DMODE=check -DSOURCE=${PROJECT_SOURCE_DIR}
+          -DWORK=${CMAKE_BINARY_DIR}/architecture-check -P ${PROJECT_SOURCE_DIR}/cmake/architecture.cmake)
+set_tests_properties(Architecture.DocumentedGraphIsTheBuildGraph PROPERTIES LABELS docs TIMEOUT 300)
