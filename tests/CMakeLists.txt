@@ -31,6 +31,9 @@ icv_add_test_dir(tools test_tools e2e cgpip)
 # Every JSON reader on mutated documents (tests/json/json_mutator.hpp).
 icv_add_test_dir(json test_json unit cgpip icv_bench icv_localisation icv_sim icv_pipeline)
 icv_add_test_dir(base test_base unit icv_base)
+# Rules of the code's shape that keep it readable (issue 18): function lengths.
+# (icv_base only for the headers the tests' precompiled header takes.)
+icv_add_test_dir(architecture test_architecture unit icv_base)
 icv_add_test_dir(icimage test_icimage unit icv_runtime cgpip)
 icv_add_test_dir(pipeline test_pipeline unit icv_pipeline cgpip)
 icv_add_test_dir(hardware test_hardware unit icv_hardware)

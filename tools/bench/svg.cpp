@@ -148,9 +148,9 @@ struct Vertex {
   int column = 0, row = 0;
 };
 
-}  // namespace
-
-std::string genome_graph(const cgpip::Genome& genome, bool inverted, std::string_view id) {
+// The graph's boxes: the channels read (column 0), the active nodes (each one column right of its
+// rightmost input) and the output, with their edges.
+std::vector<Vertex> graph_vertices(const cgpip::Genome& genome, bool inverted) {
   const cgpip::Phenotype ph = cgpip::decode(genome);
   const auto table = cgpip::function_table();
   std::vector<Vertex> vs;
@@ -209,7 +209,13 @@ std::string genome_graph(const cgpip::Genome& genome, bool inverted, std::string
              " the threshold",
          "output",
          {slot_vertex(ph.output_slot)}});
+  return vs;
+}
 
+}  // namespace
+
+std::string genome_graph(const cgpip::Genome& genome, bool inverted, std::string_view id) {
+  std::vector<Vertex> vs = graph_vertices(genome, inverted);
   // Rows: in order of appearance within each column.
   std::vector<int> rows;
   for (auto& v : vs) {

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <functional>
 #include <icv/hw/source.hpp>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
@@ -232,6 +233,163 @@ std::string teacher_row(const FrameTruth& t, int object, double noise_px, std::u
   return row + std::to_string(t.target) + "," + std::to_string(t.frame) + "\n";
 }
 
+namespace {
+
+// Renders a frame and encodes its object masks (the parallel stage of write_output).
+void render_frame(const Simulator& sim, Prepared& p) {
+  const Scene& scene = sim.scene();
+  p.sim = sim.render(p.frame);
+  p.masks.resize(scene.objects.size());
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    for (int e = 0; e < 2; ++e) {
+      const cv::Mat mask = p.sim.eyes[static_cast<std::size_t>(e)].ids == static_cast<int>(k + 1);
+      cv::imencode(".png", mask, p.masks[k][static_cast<std::size_t>(e)]);
+    }
+  }
+}
+
+// Renders the frames in parallel (and each one's rows too) and hands them to `write` in order. A
+// failure is kept and rethrown after the pipeline: an exception through TBB would leak the frames
+// in flight.
+void render_in_order(const Simulator& sim, const std::function<void(const Prepared&)>& write) {
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  std::atomic<bool> failed{false};
+  const auto record = [&] {
+    const std::lock_guard<std::mutex> lock(failure_mutex);
+    if (!failure) failure = std::current_exception();
+    failed = true;
+  };
+  int next = 0;
+  using Frame = std::shared_ptr<Prepared>;
+  tbb::parallel_pipeline(4,
+                         tbb::make_filter<void, Frame>(tbb::filter_mode::serial_in_order,
+                                                       [&](tbb::flow_control& control) -> Frame {
+                                                         if (next >= sim.frames() || failed) {
+                                                           control.stop();
+                                                           return nullptr;
+                                                         }
+                                                         auto p = std::make_shared<Prepared>();
+                                                         p->frame = next++;
+                                                         return p;
+                                                       }) &
+                             tbb::make_filter<Frame, Frame>(tbb::filter_mode::parallel,
+                                                            [&](Frame p) {
+                                                              if (failed) return p;
+                                                              try {
+                                                                render_frame(sim, *p);
+                                                              } catch (...) {
+                                                                record();
+                                                              }
+                                                              return p;
+                                                            }) &
+                             tbb::make_filter<Frame, void>(tbb::filter_mode::serial_in_order, [&](Frame p) {
+                               if (failed) return;
+                               try {
+                                 write(*p);
+                               } catch (...) {
+                                 record();
+                               }
+                             }));
+  if (failure) std::rethrow_exception(failure);
+}
+
+// The recording's streams in the temporary folder: the cameras, the encoders, the masks and
+// truth.jsonl, written frame by frame; the teacher rows and the summary are counted alongside.
+class Recording {
+ public:
+  using Writer = hw::DataDumperWriter;
+  Recording(const fs::path& dir, const Simulator& sim, const OutputOptions& options, OutputSummary& summary,
+            std::string& csv)
+      : dir_(dir),
+        sim_(sim),
+        options_(options),
+        summary_(summary),
+        csv_(csv),
+        left_(dir / "left", Writer::Type::Image, "/icub/cam/left"),
+        right_(dir / "right", Writer::Type::Image, "/icub/cam/right"),
+        head_(dir / "head", Writer::Type::Bottle, "/icub/head/state:o"),
+        torso_(dir / "torso", Writer::Type::Bottle, "/icub/torso/state:o") {
+    for (const Object& o : sim.scene().objects) {
+      for (const char* eye : kEyeNames) fs::create_directories(dir / "masks" / o.name / eye);
+    }
+    truth_.open(dir / "truth.jsonl", std::ios::binary);
+  }
+
+  void write_frame(const Prepared& p) {
+    const Scene& scene = sim_.scene();
+    const FrameTruth& t = p.sim.truth;
+    const double shown = t.stamp + options_.camera_latency_s;
+    left_.write_image(t.frame, shown, shown + 0.001, p.sim.eyes[0].image);
+    right_.write_image(t.frame, shown, shown + 0.001, p.sim.eyes[1].image);
+    if (!options_.encoder_rate_hz) {
+      head_.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.head, 6));
+      torso_.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.torso, 3));
+    }
+    for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+      for (int e = 0; e < 2; ++e) {
+        const auto& bytes = p.masks[k][static_cast<std::size_t>(e)];
+        std::ofstream(dir_ / "masks" / scene.objects[k].name / kEyeNames[e] / frame_name(t.frame, "png"),
+                      std::ios::binary)
+            .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      }
+      summary_.frames_seen[k] += t.objects[k].eyes[0].area > 0 && t.objects[k].eyes[1].area > 0;
+    }
+    truth_ << truth_json(t, scene).dump() << "\n";
+    if (sim_.teacher_object() >= 0) {
+      csv_ += teacher_row(t, sim_.teacher_object(), options_.teacher_noise_px, sim_.seed(),
+                          options_.teacher_centres);
+      ++summary_.teacher_rows;
+    }
+    if (options_.progress) options_.progress(t.frame + 1, sim_.frames());
+  }
+
+  // With --encoder-rate: the encoders at their own rate, after the frames.
+  void write_encoders(const std::vector<Simulator::EncoderSample>& samples) {
+    int seq = 0;
+    for (const auto& r : samples) {
+      head_.write_bottle(seq, r.stamp, r.stamp + 0.001, bottle(r.reported.head, 6));
+      torso_.write_bottle(seq, r.stamp, r.stamp + 0.001, bottle(r.reported.torso, 3));
+      ++seq;
+    }
+  }
+
+  void close() {
+    truth_.close();
+    if (!truth_) throw std::runtime_error("cannot write " + (dir_ / "truth.jsonl").string());
+    for (Writer* w : {&left_, &right_, &head_, &torso_}) w->close();
+  }
+
+ private:
+  fs::path dir_;
+  const Simulator& sim_;
+  const OutputOptions& options_;
+  OutputSummary& summary_;
+  std::string& csv_;
+  Writer left_, right_, head_, torso_;
+  std::ofstream truth_;
+};
+
+// scene.json: the scene as read, and how this run rendered it.
+json run_scene_json(const Simulator& sim, const OutputOptions& options) {
+  const Scene& scene = sim.scene();
+  json scene_json = scene_to_json(scene);
+  scene_json["run"] = {{"seed", sim.seed()}, {"frames", sim.frames()}};
+  if (options.encoder_rate_hz) scene_json["run"]["encoder_rate_hz"] = *options.encoder_rate_hz;
+  if (options.camera_latency_s != 0) scene_json["run"]["camera_latency_s"] = options.camera_latency_s;
+  if (const auto& teacher = sim.teacher()) {
+    scene_json["run"]["teacher"] = {
+        {"object", scene.objects[static_cast<std::size_t>(sim.teacher_object())].name},
+        {"poses_per_target", teacher->poses_per_target},
+        {"distance", {teacher->min_distance, teacher->max_distance}},
+        {"noise_px", options.teacher_noise_px},
+        {"centres", options.teacher_centres == OutputOptions::Centres::projected ? "projected" : "centroid"}};
+  }
+  return scene_json;
+}
+
+}  // namespace
+
 OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
   check_output(options);
   const Scene& scene = sim.scene();
@@ -247,124 +405,17 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
   const auto encoder_stream = options.encoder_rate_hz ? sim.encoder_stream(*options.encoder_rate_hz)
                                                       : std::vector<Simulator::EncoderSample>{};
   {
-    using Writer = hw::DataDumperWriter;
-    Writer left(dir / "left", Writer::Type::Image, "/icub/cam/left");
-    Writer right(dir / "right", Writer::Type::Image, "/icub/cam/right");
-    Writer head(dir / "head", Writer::Type::Bottle, "/icub/head/state:o");
-    Writer torso(dir / "torso", Writer::Type::Bottle, "/icub/torso/state:o");
-    for (const Object& o : scene.objects) {
-      for (const char* eye : kEyeNames) fs::create_directories(dir / "masks" / o.name / eye);
-    }
-    std::ofstream truth(dir / "truth.jsonl", std::ios::binary);
-
-    // Frames render in parallel (and each one's rows too); they are written in order. A failure
-    // is kept and rethrown after the pipeline: an exception through TBB would leak the frames in flight.
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    std::atomic<bool> failed{false};
-    const auto record = [&] {
-      const std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      failed = true;
-    };
-    int next = 0;
-    tbb::parallel_pipeline(
-        4, tbb::make_filter<void, std::shared_ptr<Prepared>>(
-               tbb::filter_mode::serial_in_order,
-               [&](tbb::flow_control& control) -> std::shared_ptr<Prepared> {
-                 if (next >= sim.frames() || failed) {
-                   control.stop();
-                   return nullptr;
-                 }
-                 auto p = std::make_shared<Prepared>();
-                 p->frame = next++;
-                 return p;
-               }) &
-               tbb::make_filter<std::shared_ptr<Prepared>, std::shared_ptr<Prepared>>(
-                   tbb::filter_mode::parallel,
-                   [&](std::shared_ptr<Prepared> p) {
-                     if (failed) return p;
-                     try {
-                       p->sim = sim.render(p->frame);
-                       p->masks.resize(scene.objects.size());
-                       for (std::size_t k = 0; k < scene.objects.size(); ++k) {
-                         for (int e = 0; e < 2; ++e) {
-                           const cv::Mat mask =
-                               p->sim.eyes[static_cast<std::size_t>(e)].ids == static_cast<int>(k + 1);
-                           cv::imencode(".png", mask, p->masks[k][static_cast<std::size_t>(e)]);
-                         }
-                       }
-                     } catch (...) {
-                       record();
-                     }
-                     return p;
-                   }) &
-               tbb::make_filter<std::shared_ptr<Prepared>, void>(
-                   tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Prepared> p) {
-                     if (failed) return;
-                     try {
-                       const FrameTruth& t = p->sim.truth;
-                       const double shown = t.stamp + options.camera_latency_s;
-                       left.write_image(t.frame, shown, shown + 0.001, p->sim.eyes[0].image);
-                       right.write_image(t.frame, shown, shown + 0.001, p->sim.eyes[1].image);
-                       if (!options.encoder_rate_hz) {
-                         head.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.head, 6));
-                         torso.write_bottle(t.frame, t.stamp, t.stamp + 0.001, bottle(t.reported.torso, 3));
-                       }
-                       for (std::size_t k = 0; k < scene.objects.size(); ++k) {
-                         for (int e = 0; e < 2; ++e) {
-                           const auto& bytes = p->masks[k][static_cast<std::size_t>(e)];
-                           std::ofstream(dir / "masks" / scene.objects[k].name / kEyeNames[e] /
-                                             frame_name(t.frame, "png"),
-                                         std::ios::binary)
-                               .write(reinterpret_cast<const char*>(bytes.data()),
-                                      static_cast<std::streamsize>(bytes.size()));
-                         }
-                         summary.frames_seen[k] +=
-                             t.objects[k].eyes[0].area > 0 && t.objects[k].eyes[1].area > 0;
-                       }
-                       truth << truth_json(t, scene).dump() << "\n";
-                       if (sim.teacher_object() >= 0) {
-                         csv += teacher_row(t, sim.teacher_object(), options.teacher_noise_px, sim.seed(),
-                                            options.teacher_centres);
-                         ++summary.teacher_rows;
-                       }
-                       if (options.progress) options.progress(t.frame + 1, sim.frames());
-                     } catch (...) {
-                       record();
-                     }
-                   }));
-    if (failure) std::rethrow_exception(failure);
-    if (options.encoder_rate_hz) {
-      int seq = 0;
-      for (const auto& r : encoder_stream) {
-        head.write_bottle(seq, r.stamp, r.stamp + 0.001, bottle(r.reported.head, 6));
-        torso.write_bottle(seq, r.stamp, r.stamp + 0.001, bottle(r.reported.torso, 3));
-        ++seq;
-      }
-    }
-    truth.close();
-    if (!truth) throw std::runtime_error("cannot write " + (dir / "truth.jsonl").string());
-    for (Writer* w : {&left, &right, &head, &torso}) w->close();
+    Recording recording(dir, sim, options, summary, csv);
+    render_in_order(sim, [&](const Prepared& p) { recording.write_frame(p); });
+    if (options.encoder_rate_hz) recording.write_encoders(encoder_stream);
+    recording.close();
   }
   const double last = sim.stamp(sim.frames() - 1) + 1.0 / scene.fps;
   for (const char* folder : {"left", "right"})
     restamp_info_log(dir / folder, sim.stamp(0), last + options.camera_latency_s);
   for (const char* folder : {"head", "torso"}) restamp_info_log(dir / folder, sim.stamp(0), last);
   std::ofstream(dir / "icubEyes.ini", std::ios::binary) << icub_eyes_ini(scene.cameras);
-  json scene_json = scene_to_json(scene);
-  scene_json["run"] = {{"seed", sim.seed()}, {"frames", sim.frames()}};
-  if (options.encoder_rate_hz) scene_json["run"]["encoder_rate_hz"] = *options.encoder_rate_hz;
-  if (options.camera_latency_s != 0) scene_json["run"]["camera_latency_s"] = options.camera_latency_s;
-  if (const auto& teacher = sim.teacher()) {
-    scene_json["run"]["teacher"] = {
-        {"object", scene.objects[static_cast<std::size_t>(sim.teacher_object())].name},
-        {"poses_per_target", teacher->poses_per_target},
-        {"distance", {teacher->min_distance, teacher->max_distance}},
-        {"noise_px", options.teacher_noise_px},
-        {"centres", options.teacher_centres == OutputOptions::Centres::projected ? "projected" : "centroid"}};
-  }
-  std::ofstream(dir / "scene.json", std::ios::binary) << scene_json.dump(2) << "\n";
+  std::ofstream(dir / "scene.json", std::ios::binary) << run_scene_json(sim, options).dump(2) << "\n";
   temp.commit(out);
   if (options.teacher_csv) icv::write_file_atomically(*options.teacher_csv, csv);
   return summary;

@@ -237,6 +237,88 @@ json ranges_json(const std::array<JointRange, N>& ranges) {
 json rgb_json(const Rgb& c) { return {c.r, c.g, c.b}; }
 json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
+// "table": the fields given replace the defaults.
+void table_from(const Reader& r, const json& t, Table& table) {
+  r.only(t, "table", {"height", "thickness", "x", "y", "colour", "accent", "texture", "texture_period"});
+  if (t.contains("height")) table.height = r.number(t["height"], "table.height");
+  if (t.contains("thickness")) table.thickness = r.number(t["thickness"], "table.thickness");
+  for (const char* axis : {"x", "y"}) {
+    if (!t.contains(axis)) continue;
+    const auto v = r.numbers(t[axis], std::string("table.") + axis, 2);
+    (axis[0] == 'x' ? table.x : table.y) = {v[0], v[1]};
+  }
+  if (t.contains("colour")) table.colour = r.colour(t["colour"], "table.colour");
+  if (t.contains("accent")) table.accent = r.colour(t["accent"], "table.accent");
+  if (t.contains("texture")) table.texture = r.texture(t["texture"], "table.texture");
+  if (t.contains("texture_period"))
+    table.texture_period = r.number(t["texture_period"], "table.texture_period");
+}
+
+// "light": the fields given replace the defaults; "keys" replaces all the keys.
+void light_from(const Reader& r, const json& l, Light& light) {
+  r.only(l, "light", {"azimuth_deg", "elevation_deg", "ambient", "shadows", "keys"});
+  if (l.contains("azimuth_deg")) light.azimuth_deg = r.number(l["azimuth_deg"], "light.azimuth_deg");
+  if (l.contains("elevation_deg")) light.elevation_deg = r.number(l["elevation_deg"], "light.elevation_deg");
+  if (l.contains("ambient")) light.ambient = r.number(l["ambient"], "light.ambient");
+  if (l.contains("shadows")) {
+    if (!l["shadows"].is_boolean()) r.fail("light.shadows", "expected true or false");
+    light.shadows = l["shadows"].get<bool>();
+  }
+  if (l.contains("keys")) {
+    if (!l["keys"].is_array()) r.fail("light.keys", "expected a list of {t, intensity, kelvin}");
+    light.keys.clear();
+    for (std::size_t k = 0; k < l["keys"].size(); ++k) {
+      const std::string w = "light.keys[" + std::to_string(k) + "]";
+      const json& key = l["keys"][k];
+      r.only(key, w, {"t", "intensity", "kelvin"});
+      LightKey lk;
+      if (key.contains("t")) lk.t = r.number(key["t"], w + ".t");
+      if (key.contains("intensity")) lk.intensity = r.number(key["intensity"], w + ".intensity");
+      if (key.contains("kelvin")) lk.kelvin = r.number(key["kelvin"], w + ".kelvin");
+      light.keys.push_back(lk);
+    }
+  }
+}
+
+// "motion": random (the default) or scripted keys, and the joints' ranges.
+void motion_from(const Reader& r, const json& m, Motion& motion) {
+  r.only(m, "motion", {"mode", "head", "torso", "keyframe_every", "keys"});
+  const std::string mode = m.contains("mode") ? r.text(m["mode"], "motion.mode") : "random";
+  if (mode == "scripted") {
+    motion.mode = Motion::Mode::scripted;
+    if (!m.contains("keys") || !m["keys"].is_array())
+      r.fail("motion.keys", "expected a list of {frame, head, torso}");
+    for (std::size_t k = 0; k < m["keys"].size(); ++k) {
+      const std::string w = "motion.keys[" + std::to_string(k) + "]";
+      const json& key = m["keys"][k];
+      if (!key.is_object() || !key.contains("frame")) r.fail(w, "needs 'frame' and 'head'");
+      motion.keys.push_back({r.integer(key["frame"], w + ".frame"), joints_from(r, key, w)});
+    }
+  } else if (mode != "random") {
+    r.fail("motion.mode", "unknown mode '" + mode + "' (random, scripted)");
+  }
+  if (m.contains("head")) ranges_from(r, m["head"], "motion.head", motion.head);
+  if (m.contains("torso")) ranges_from(r, m["torso"], "motion.torso", motion.torso);
+  if (m.contains("keyframe_every"))
+    motion.keyframe_every = r.integer(m["keyframe_every"], "motion.keyframe_every");
+}
+
+// "noise": the fields given replace the defaults.
+void noise_from(const Reader& r, const json& n, Noise& noise) {
+  r.only(n, "noise", {"pixel_sigma", "encoder_sigma_deg", "head_offset_deg", "torso_offset_deg"});
+  if (n.contains("pixel_sigma")) noise.pixel_sigma = r.number(n["pixel_sigma"], "noise.pixel_sigma");
+  if (n.contains("encoder_sigma_deg"))
+    noise.encoder_sigma_deg = r.number(n["encoder_sigma_deg"], "noise.encoder_sigma_deg");
+  if (n.contains("head_offset_deg")) {
+    const auto v = r.numbers(n["head_offset_deg"], "noise.head_offset_deg", 6);
+    std::copy(v.begin(), v.end(), noise.head_offset_deg.begin());
+  }
+  if (n.contains("torso_offset_deg")) {
+    const auto v = r.numbers(n["torso_offset_deg"], "noise.torso_offset_deg", 3);
+    std::copy(v.begin(), v.end(), noise.torso_offset_deg.begin());
+  }
+}
+
 }  // namespace
 
 Scene scene_from_json(const json& j, const std::string& name, const std::filesystem::path& base_dir) {
@@ -258,89 +340,14 @@ Scene scene_from_json(const json& j, const std::string& name, const std::filesys
   if (j.contains("fps")) s.fps = r.number(j["fps"], "fps");
   if (j.contains("start_time")) s.start_time = r.number(j["start_time"], "start_time");
   if (j.contains("antialias")) s.antialias = r.integer(j["antialias"], "antialias");
-  if (j.contains("table")) {
-    const json& t = j["table"];
-    r.only(t, "table", {"height", "thickness", "x", "y", "colour", "accent", "texture", "texture_period"});
-    if (t.contains("height")) s.table.height = r.number(t["height"], "table.height");
-    if (t.contains("thickness")) s.table.thickness = r.number(t["thickness"], "table.thickness");
-    for (const char* axis : {"x", "y"}) {
-      if (!t.contains(axis)) continue;
-      const auto v = r.numbers(t[axis], std::string("table.") + axis, 2);
-      (axis[0] == 'x' ? s.table.x : s.table.y) = {v[0], v[1]};
-    }
-    if (t.contains("colour")) s.table.colour = r.colour(t["colour"], "table.colour");
-    if (t.contains("accent")) s.table.accent = r.colour(t["accent"], "table.accent");
-    if (t.contains("texture")) s.table.texture = r.texture(t["texture"], "table.texture");
-    if (t.contains("texture_period"))
-      s.table.texture_period = r.number(t["texture_period"], "table.texture_period");
-  }
-  if (j.contains("light")) {
-    const json& l = j["light"];
-    r.only(l, "light", {"azimuth_deg", "elevation_deg", "ambient", "shadows", "keys"});
-    if (l.contains("azimuth_deg")) s.light.azimuth_deg = r.number(l["azimuth_deg"], "light.azimuth_deg");
-    if (l.contains("elevation_deg"))
-      s.light.elevation_deg = r.number(l["elevation_deg"], "light.elevation_deg");
-    if (l.contains("ambient")) s.light.ambient = r.number(l["ambient"], "light.ambient");
-    if (l.contains("shadows")) {
-      if (!l["shadows"].is_boolean()) r.fail("light.shadows", "expected true or false");
-      s.light.shadows = l["shadows"].get<bool>();
-    }
-    if (l.contains("keys")) {
-      if (!l["keys"].is_array()) r.fail("light.keys", "expected a list of {t, intensity, kelvin}");
-      s.light.keys.clear();
-      for (std::size_t k = 0; k < l["keys"].size(); ++k) {
-        const std::string w = "light.keys[" + std::to_string(k) + "]";
-        const json& key = l["keys"][k];
-        r.only(key, w, {"t", "intensity", "kelvin"});
-        LightKey lk;
-        if (key.contains("t")) lk.t = r.number(key["t"], w + ".t");
-        if (key.contains("intensity")) lk.intensity = r.number(key["intensity"], w + ".intensity");
-        if (key.contains("kelvin")) lk.kelvin = r.number(key["kelvin"], w + ".kelvin");
-        s.light.keys.push_back(lk);
-      }
-    }
-  }
+  if (j.contains("table")) table_from(r, j["table"], s.table);
+  if (j.contains("light")) light_from(r, j["light"], s.light);
   if (!j.contains("objects") || !j["objects"].is_array()) r.fail("objects", "expected a list of objects");
   for (std::size_t k = 0; k < j["objects"].size(); ++k) {
     s.objects.push_back(object_from(r, j["objects"][k], "objects[" + std::to_string(k) + "]", s.table));
   }
-  if (j.contains("motion")) {
-    const json& m = j["motion"];
-    r.only(m, "motion", {"mode", "head", "torso", "keyframe_every", "keys"});
-    const std::string mode = m.contains("mode") ? r.text(m["mode"], "motion.mode") : "random";
-    if (mode == "scripted") {
-      s.motion.mode = Motion::Mode::scripted;
-      if (!m.contains("keys") || !m["keys"].is_array())
-        r.fail("motion.keys", "expected a list of {frame, head, torso}");
-      for (std::size_t k = 0; k < m["keys"].size(); ++k) {
-        const std::string w = "motion.keys[" + std::to_string(k) + "]";
-        const json& key = m["keys"][k];
-        if (!key.is_object() || !key.contains("frame")) r.fail(w, "needs 'frame' and 'head'");
-        s.motion.keys.push_back({r.integer(key["frame"], w + ".frame"), joints_from(r, key, w)});
-      }
-    } else if (mode != "random") {
-      r.fail("motion.mode", "unknown mode '" + mode + "' (random, scripted)");
-    }
-    if (m.contains("head")) ranges_from(r, m["head"], "motion.head", s.motion.head);
-    if (m.contains("torso")) ranges_from(r, m["torso"], "motion.torso", s.motion.torso);
-    if (m.contains("keyframe_every"))
-      s.motion.keyframe_every = r.integer(m["keyframe_every"], "motion.keyframe_every");
-  }
-  if (j.contains("noise")) {
-    const json& n = j["noise"];
-    r.only(n, "noise", {"pixel_sigma", "encoder_sigma_deg", "head_offset_deg", "torso_offset_deg"});
-    if (n.contains("pixel_sigma")) s.noise.pixel_sigma = r.number(n["pixel_sigma"], "noise.pixel_sigma");
-    if (n.contains("encoder_sigma_deg"))
-      s.noise.encoder_sigma_deg = r.number(n["encoder_sigma_deg"], "noise.encoder_sigma_deg");
-    if (n.contains("head_offset_deg")) {
-      const auto v = r.numbers(n["head_offset_deg"], "noise.head_offset_deg", 6);
-      std::copy(v.begin(), v.end(), s.noise.head_offset_deg.begin());
-    }
-    if (n.contains("torso_offset_deg")) {
-      const auto v = r.numbers(n["torso_offset_deg"], "noise.torso_offset_deg", 3);
-      std::copy(v.begin(), v.end(), s.noise.torso_offset_deg.begin());
-    }
-  }
+  if (j.contains("motion")) motion_from(r, j["motion"], s.motion);
+  if (j.contains("noise")) noise_from(r, j["noise"], s.noise);
   validate(s, name);
   return s;
 }

@@ -83,6 +83,7 @@ bool StreamDecoder::gather_line(std::span<const std::uint8_t>& in) {
   return true;
 }
 
+// long: one case per state of the connection's wire format; the state machine reads best whole.
 void StreamDecoder::step(std::span<const std::uint8_t>& in) {
   switch (state_) {
     case State::magic: {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -76,30 +77,122 @@ std::string training_problem(const std::vector<cgpip::LabelledImage>& set) {
   return "";
 }
 
-}  // namespace
-
-Report learn(const std::vector<View>& views, const Options& options, const Progress& progress,
-             const std::atomic<bool>* interrupt) {
+void check_views(const std::vector<View>& views, const Options& options) {
   if (views.empty()) throw icv::InputError("autolearn: no stereo view to learn from");
   for (const auto& v : views) check(v, options);
   for (const auto& v : views) {
     if (v.left.size() != views[0].left.size())
       throw icv::InputError("autolearn: the learning views differ in size");
   }
+}
+
+// Both eyes' saliency of a view, with the centre prior when asked for.
+cv::Mat1f saliency_map(const View& view, const Options& options) {
+  const saliency::Model model(options.saliency);
+  cv::Mat1f map = saliency::combine_eyes(model.compute(view.left), model.compute(view.right));
+  if (options.centre_prior > 0) map = saliency::apply_centre_prior(map, options.centre_prior);
+  return map;
+}
+
+// Zeroes the saliency map's cells under `rough` (a rectangle of a frame of `frame` size).
+void clear_attended(cv::Mat1f& map, const cv::Rect& rough, cv::Size frame) {
+  const double sx = static_cast<double>(map.cols) / frame.width,
+               sy = static_cast<double>(map.rows) / frame.height;
+  const cv::Rect& r = rough;
+  const cv::Rect cells(static_cast<int>(std::floor(r.x * sx)), static_cast<int>(std::floor(r.y * sy)),
+                       static_cast<int>(std::ceil(r.width * sx)) + 1,
+                       static_cast<int>(std::ceil(r.height * sy)) + 1);
+  map(cells & cv::Rect(0, 0, map.cols, map.rows)) = 0.0f;
+}
+
+// The object `name` of attempt `a` with its training pairs: the first view's, then those of the
+// other views where the chosen method segments it too (a view where it does not is left out, and
+// said).
+LearnedObject training_pairs(const std::string& name, const std::vector<View>& views, const Choice& choice,
+                             const Attempt& a, const Options& options,
+                             const std::function<void(const std::string&)>& say) {
+  LearnedObject object;
+  object.attempt = a.index;
+  object.name = name;
+  object.training.push_back({views[0].left.clone(), a.segment.training_mask.clone(), object.name + "/left"});
+  object.training.push_back(
+      {views[0].right.clone(), shift_mask(a.segment.training_mask, a.shift), object.name + "/right"});
+  object.views.push_back(0);
+  for (std::size_t k = 1; k < views.size(); ++k) {
+    const std::string tag = object.name + "/view" + std::to_string(k);
+    if (choice.method != "features") {
+      const RegionCandidate& c = choice.in_views[k];
+      const RegionCandidate& first = choice.in_views[0];
+      const double ratio = std::min(c.area, first.area) / std::max({c.area, first.area, 1e-9});
+      if (!c.usable() || c.eye_agreement < options.region.min_eye_agreement || ratio < 0.5) {
+        say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + choice.method +
+            " does not segment it there (view left out)");
+        continue;
+      }
+      const cv::Mat1b mask = region_training_mask(c.left, options.segment.margin / 2);
+      object.training.push_back({views[k].left.clone(), mask, tag + "/left"});
+      object.training.push_back({views[k].right.clone(), shift_mask(mask, c.shift), tag + "/right"});
+      object.views.push_back(static_cast<int>(k));
+      continue;
+    }
+    cv::Mat1b hull(views[0].left.size(), uchar{0});
+    if (a.segment.hull.size() >= 3) cv::fillConvexPoly(hull, a.segment.hull, cv::Scalar(255));
+    const auto at = fixation_in(views[k], a.fixation, views[0], hull);
+    if (!at) continue;
+    const stereo::SegmentResult seg = stereo::segment_at(views[k].left, views[k].right, *at, options.segment);
+    if (!seg.ok) {
+      say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + seg.reason +
+          " (view left out)");
+      continue;
+    }
+    object.training.push_back({views[k].left.clone(), seg.training_mask.clone(), tag + "/left"});
+    object.training.push_back(
+        {views[k].right.clone(), shift_mask(seg.training_mask, seg.disparity), tag + "/right"});
+    object.views.push_back(static_cast<int>(k));
+  }
+  return object;
+}
+
+// Evolves the object's detector on its training pairs at the working scale (a seed of its own for
+// each attempt).
+void evolve_detector(LearnedObject& object, const Options& options, int attempt,
+                     const std::atomic<bool>* interrupt) {
+  std::vector<cgpip::LabelledImage> scaled;
+  for (const auto& li : object.training) {
+    scaled.push_back({cgpip::to_working_scale(li.image, options.max_side),
+                      cgpip::mask_to_working_scale(li.mask, options.max_side), li.name});
+  }
+  cgpip::EvolveConfig evolve = options.evolve;
+  evolve.seed = options.evolve.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
+  const cgpip::TrainingSet set = cgpip::make_training_set(scaled, options.augment, evolve.seed);
+  cgpip::Evolution evolution(set, evolve);
+  object.stop = evolution.run({}, interrupt);
+  object.genome = evolution.best();
+  object.evaluation = evolution.best_evaluation();
+  object.stats = evolution.stats();
+}
+
+}  // namespace
+
+Report learn(const std::vector<View>& views, const Options& options, const Progress& progress,
+             const std::atomic<bool>* interrupt) {
+  check_views(views, options);
   const View& view = views[0];
   const auto say = [&](const std::string& line) {
     if (progress) progress(line);
   };
   Report report;
-  const saliency::Model model(options.saliency);
-  cv::Mat1f map = saliency::combine_eyes(model.compute(view.left), model.compute(view.right));
-  if (options.centre_prior > 0) map = saliency::apply_centre_prior(map, options.centre_prior);
+  // An attempt that learns nothing: its reason, said and kept.
+  const auto give_up = [&](Attempt& a, const std::string& reason) {
+    a.reason = reason;
+    say("fixation " + std::to_string(a.index) + " at " + pixel_text(a.fixation.pixel) + ": " + a.reason);
+    report.attempts.push_back(std::move(a));
+  };
+  cv::Mat1f map = saliency_map(view, options);
   report.saliency = map.clone();
   saliency::Attention attention(options.attention);
   const int max_attempts = options.max_attempts > 0 ? options.max_attempts : 3 * options.objects;
   const cv::Size size = view.left.size();
-  const double sx = static_cast<double>(map.cols) / size.width,
-               sy = static_cast<double>(map.rows) / size.height;
 
   while (static_cast<int>(report.objects.size()) < options.objects) {
     if (interrupt && interrupt->load()) {
@@ -123,9 +216,7 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     a.segment = stereo::segment_at(view.left, view.right, fixation, options.segment);
     Choice choice = choose(views, *winner, fixation, a.segment, options, a.tried);
     if (choice.method.empty()) {
-      a.reason = choice.reason;
-      say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.reason);
-      report.attempts.push_back(std::move(a));
+      give_up(a, choice.reason);
       continue;
     }
     a.segmentation = choice.method;
@@ -136,11 +227,7 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
       a.shift = cv::Point2f(-a.segment.disparity, 0.0f);
     }
     // The whole object is attended now, not just the disk around the fixation.
-    const cv::Rect r = a.segment.rough;
-    const cv::Rect cells(static_cast<int>(std::floor(r.x * sx)), static_cast<int>(std::floor(r.y * sy)),
-                         static_cast<int>(std::ceil(r.width * sx)) + 1,
-                         static_cast<int>(std::ceil(r.height * sy)) + 1);
-    map(cells & cv::Rect(0, 0, map.cols, map.rows)) = 0.0f;
+    clear_attended(map, a.segment.rough, size);
     cv::Mat1b core;
     cv::compare(a.segment.training_mask, 255, core, cv::CMP_EQ);
     // Off (1) by default: no earlier detector is run then.
@@ -149,74 +236,21 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
             ? learnt_already(core, view.left, report.objects, options.max_side, options.max_overlap)
             : std::string();
     if (!again.empty()) {
-      a.reason = "skipped: " + again;
-      say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.reason);
-      report.attempts.push_back(std::move(a));
+      give_up(a, "skipped: " + again);
       continue;
     }
 
-    LearnedObject object;
-    object.attempt = a.index;
-    object.name = cv::format("object-%02d", static_cast<int>(report.objects.size()) + 1);
-    object.training.push_back({view.left.clone(), a.segment.training_mask.clone(), object.name + "/left"});
-    object.training.push_back(
-        {view.right.clone(), shift_mask(a.segment.training_mask, a.shift), object.name + "/right"});
-    object.views.push_back(0);
-    for (std::size_t k = 1; k < views.size(); ++k) {
-      const std::string tag = object.name + "/view" + std::to_string(k);
-      if (choice.method != "features") {
-        const RegionCandidate& c = choice.in_views[k];
-        const RegionCandidate& first = choice.in_views[0];
-        const double ratio = std::min(c.area, first.area) / std::max({c.area, first.area, 1e-9});
-        if (!c.usable() || c.eye_agreement < options.region.min_eye_agreement || ratio < 0.5) {
-          say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + choice.method +
-              " does not segment it there (view left out)");
-          continue;
-        }
-        const cv::Mat1b mask = region_training_mask(c.left, options.segment.margin / 2);
-        object.training.push_back({views[k].left.clone(), mask, tag + "/left"});
-        object.training.push_back({views[k].right.clone(), shift_mask(mask, c.shift), tag + "/right"});
-        object.views.push_back(static_cast<int>(k));
-        continue;
-      }
-      cv::Mat1b hull(view.left.size(), uchar{0});
-      if (a.segment.hull.size() >= 3) cv::fillConvexPoly(hull, a.segment.hull, cv::Scalar(255));
-      const auto at = fixation_in(views[k], *winner, view, hull);
-      if (!at) continue;
-      const stereo::SegmentResult seg =
-          stereo::segment_at(views[k].left, views[k].right, *at, options.segment);
-      if (!seg.ok) {
-        say("fixation " + std::to_string(a.index) + ", view " + std::to_string(k) + ": " + seg.reason +
-            " (view left out)");
-        continue;
-      }
-      object.training.push_back({views[k].left.clone(), seg.training_mask.clone(), tag + "/left"});
-      object.training.push_back(
-          {views[k].right.clone(), shift_mask(seg.training_mask, seg.disparity), tag + "/right"});
-      object.views.push_back(static_cast<int>(k));
-    }
+    LearnedObject object =
+        training_pairs(cv::format("object-%02d", static_cast<int>(report.objects.size()) + 1), views, choice,
+                       a, options, say);
     if (const std::string problem = training_problem(object.training); !problem.empty()) {
-      a.reason = problem;
-      say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + problem);
-      report.attempts.push_back(std::move(a));
+      give_up(a, problem);
       continue;
     }
     say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.segmentation +
         ", object " + std::to_string(a.segment.object.width) + "x" + std::to_string(a.segment.object.height) +
         " px, learning " + object.name);
-    std::vector<cgpip::LabelledImage> scaled;
-    for (const auto& li : object.training) {
-      scaled.push_back({cgpip::to_working_scale(li.image, options.max_side),
-                        cgpip::mask_to_working_scale(li.mask, options.max_side), li.name});
-    }
-    cgpip::EvolveConfig evolve = options.evolve;
-    evolve.seed = options.evolve.seed + 1000003ULL * static_cast<std::uint64_t>(a.index);
-    const cgpip::TrainingSet set = cgpip::make_training_set(scaled, options.augment, evolve.seed);
-    cgpip::Evolution evolution(set, evolve);
-    object.stop = evolution.run({}, interrupt);
-    object.genome = evolution.best();
-    object.evaluation = evolution.best_evaluation();
-    object.stats = evolution.stats();
+    evolve_detector(object, options, a.index, interrupt);
     const std::string mcc = cv::format("%.3f", std::abs(object.evaluation.mcc));
     if (std::abs(object.evaluation.mcc) < options.min_training_mcc) {
       a.reason = "the evolved detector separates the rough mask with MCC " + mcc + " only (" +

@@ -51,6 +51,26 @@ double view_agreement(const RegionCandidate& first, const RegionCandidate& other
   return other.eye_agreement * std::min(first.area, other.area) / std::max(first.area, other.area);
 }
 
+// The fixation's colour floods most of the image or its sides: the fixation is on the table or the
+// wall, and a feature cluster there is the grain of the wood. Then the choice to skip it.
+std::optional<Choice> on_a_surface(const std::vector<RegionCandidate>& candidates) {
+  int colour = 0, surface = 0;
+  for (const auto& c : candidates) {
+    if (c.method.rfind("colour-", 0) != 0) continue;
+    ++colour;
+    if (c.surface) ++surface;
+  }
+  if (!(colour > 0 && 2 * surface > colour)) return std::nullopt;
+  Choice choice;
+  for (const auto& c : candidates)
+    if (c.surface) {
+      choice.reason = "skipped: " + c.background + " (" + std::to_string(surface) + " of " +
+                      std::to_string(colour) + " colour regions)";
+      break;
+    }
+  return choice;
+}
+
 }  // namespace
 
 Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv::Point fixation,
@@ -113,24 +133,7 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
       choice.in_views = std::move(in_views);
     }
   }
-  // The fixation's colour floods most of the image or its sides: the fixation is on the table or the
-  // wall, and a feature cluster there is the grain of the wood.
-  int colour = 0, surface = 0;
-  for (const auto& c : candidates) {
-    if (c.method.rfind("colour-", 0) != 0) continue;
-    ++colour;
-    if (c.surface) ++surface;
-  }
-  if (colour > 0 && 2 * surface > colour) {
-    choice = Choice{};
-    for (const auto& c : candidates)
-      if (c.surface) {
-        choice.reason = "skipped: " + c.background + " (" + std::to_string(surface) + " of " +
-                        std::to_string(colour) + " colour regions)";
-        break;
-      }
-    return choice;
-  }
+  if (auto skipped = on_a_surface(candidates)) return *skipped;
   if (options.segmentation == "auto" && features.ok) {
     // A dense region that covers little of the feature cluster's hull is a fragment of a textured
     // object (one patch of its print): the cluster outlines that object better.

@@ -134,12 +134,12 @@ GeometricEstimate clamp_to_range(const RowRays& rays, double min_range, double m
   return out;
 }
 
-RigidTransform refine_geometry(const Table& table, GeometrySpec& g, const Eigen::MatrixXd& targets) {
-  using Vec = Eigen::Matrix<double, GeometryCorrection::kParameters, 1>;
-  constexpr int np = GeometryCorrection::kParameters;
-  const GeometryColumns cols = columns_of(table, g);
-  // The start: the vergence offset that lets the most rows triangulate, then the lowest error. A
-  // head whose eyes converge while the encoder reads 0 makes most rays diverge at no offset.
+namespace {
+
+// The start: the vergence offset that lets the most rows triangulate, then the lowest error. A
+// head whose eyes converge while the encoder reads 0 makes most rays diverge at no offset.
+GeometryCorrection starting_correction(const GeometryColumns& cols, const GeometrySpec& g,
+                                       const Eigen::MatrixXd& targets) {
   GeometryCorrection start;
   std::size_t best_count = 0;
   double best_cost = std::numeric_limits<double>::infinity();
@@ -167,6 +167,14 @@ RigidTransform refine_geometry(const Table& table, GeometrySpec& g, const Eigen:
       start = c;
     }
   }
+  return start;
+}
+
+// The columns (and in `y` the targets) of the rows that triangulate with the correction `start`;
+// throws InputError when fewer than 10 do.
+GeometryColumns triangulating_rows(const Table& table, const GeometryColumns& cols, const GeometrySpec& g,
+                                   const GeometryCorrection& start, const Eigen::MatrixXd& targets,
+                                   Eigen::MatrixXd& y) {
   const Eigen::MatrixXd initial = triangulate_columns(cols, g, start);
   std::vector<Eigen::Index> rows;
   for (Eigen::Index r = 0; r < initial.rows(); ++r) {
@@ -174,9 +182,9 @@ RigidTransform refine_geometry(const Table& table, GeometrySpec& g, const Eigen:
   }
   if (rows.size() < 10) throw icv::InputError(table.source + ": fewer than 10 rows could be triangulated");
   const auto n = static_cast<Eigen::Index>(rows.size());
+  y.resize(n, 3);
   GeometryColumns used{Eigen::MatrixXd(n, 2), Eigen::MatrixXd(n, 2), Eigen::MatrixXd(n, 6),
                        Eigen::MatrixXd(n, 3)};
-  Eigen::MatrixXd y(n, 3);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Index r = rows[static_cast<std::size_t>(i)];
     used.lp.row(i) = cols.lp.row(r);
@@ -185,6 +193,19 @@ RigidTransform refine_geometry(const Table& table, GeometrySpec& g, const Eigen:
     used.torso.row(i) = cols.torso.row(r);
     y.row(i) = targets.row(r);
   }
+  return used;
+}
+
+}  // namespace
+
+RigidTransform refine_geometry(const Table& table, GeometrySpec& g, const Eigen::MatrixXd& targets) {
+  using Vec = Eigen::Matrix<double, GeometryCorrection::kParameters, 1>;
+  constexpr int np = GeometryCorrection::kParameters;
+  const GeometryColumns cols = columns_of(table, g);
+  const GeometryCorrection start = starting_correction(cols, g, targets);
+  Eigen::MatrixXd y;
+  const GeometryColumns used = triangulating_rows(table, cols, g, start, targets, y);
+  const auto n = used.lp.rows();
   // A weak prior keeps unobservable combinations at zero: 1 degree (or 1 percent of focal length)
   // costs what 1 mm on every row does. A row that stops triangulating costs a fixed penalty.
   const double prior = std::sqrt(static_cast<double>(n)) * g.target_units_per_metre / 1000.0;

@@ -70,6 +70,48 @@ void adam_step(Eigen::MatrixXd& param, const Eigen::MatrixXd& grad, Moments& mo,
   param.array() -= lr * (mo.m.array() / c1) / ((mo.v.array() / c2).sqrt() + eps);
 }
 
+void check_training(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y, const TrainOptions& o) {
+  if (x.rows() != y.rows() || x.rows() == 0)
+    throw icv::InputError("training: no rows, or inputs and targets differ in rows");
+  if (o.epochs < 1 || o.learning_rate <= 0.0 || o.l2 < 0.0 || o.batch < 0 || o.validation_share < 0.0 ||
+      o.validation_share >= 1.0) {
+    throw icv::InputError(
+        "training: epochs >= 1, learning rate > 0, l2 >= 0, batch >= 0 and a validation share in [0, 1)");
+  }
+  for (int h : o.hidden) {
+    if (h < 1) throw icv::InputError("training: hidden layer sizes must be positive");
+  }
+}
+
+// The early-stopping split of the rows, by whole groups (none held out without a validation share).
+void split_rows(const std::vector<long>& groups, Eigen::Index rows, const TrainOptions& o,
+                std::vector<Eigen::Index>& fit_rows, std::vector<Eigen::Index>& val_rows) {
+  const std::vector<bool> held = o.validation_share > 0.0
+                                     ? grouped_holdout(groups, o.validation_share, o.seed + 1)
+                                     : std::vector<bool>(static_cast<std::size_t>(rows), false);
+  for (Eigen::Index r = 0; r < rows; ++r)
+    (held[static_cast<std::size_t>(r)] ? val_rows : fit_rows).push_back(r);
+  if (fit_rows.empty()) fit_rows.swap(val_rows);
+}
+
+// The widths of the layers' inputs, then of the output.
+std::vector<int> layer_sizes(Eigen::Index inputs, const std::vector<int>& hidden, Eigen::Index outputs) {
+  std::vector<int> sizes{static_cast<int>(inputs)};
+  sizes.insert(sizes.end(), hidden.begin(), hidden.end());
+  sizes.push_back(static_cast<int>(outputs));
+  return sizes;
+}
+
+// Adam's moments at zero for every layer's weights and biases.
+template <class Layers>
+void zero_moments(const Layers& layers, std::vector<Moments>& mw, std::vector<Moments>& mb) {
+  for (const auto& l : layers) {
+    mw.push_back(
+        {Eigen::MatrixXd::Zero(l.w.rows(), l.w.cols()), Eigen::MatrixXd::Zero(l.w.rows(), l.w.cols())});
+    mb.push_back({Eigen::MatrixXd::Zero(l.b.size(), 1), Eigen::MatrixXd::Zero(l.b.size(), 1)});
+  }
+}
+
 }  // namespace
 
 const char* to_string(Activation a) { return a == Activation::tanh ? "tanh" : "relu"; }
@@ -129,28 +171,14 @@ Eigen::MatrixXd Mlp::forward_normalised(const Eigen::MatrixXd& z_in) const {
 
 TrainReport Mlp::train(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y, const std::vector<long>& groups_in,
                        const TrainOptions& o) {
-  if (x.rows() != y.rows() || x.rows() == 0)
-    throw icv::InputError("training: no rows, or inputs and targets differ in rows");
-  if (o.epochs < 1 || o.learning_rate <= 0.0 || o.l2 < 0.0 || o.batch < 0 || o.validation_share < 0.0 ||
-      o.validation_share >= 1.0) {
-    throw icv::InputError(
-        "training: epochs >= 1, learning rate > 0, l2 >= 0, batch >= 0 and a validation share in [0, 1)");
-  }
-  for (int h : o.hidden) {
-    if (h < 1) throw icv::InputError("training: hidden layer sizes must be positive");
-  }
+  check_training(x, y, o);
   const std::vector<long> groups = groups_in.empty() ? one_group_per_row(x.rows()) : groups_in;
   std::mt19937_64 rng(o.seed);
   activation_ = o.activation;
 
   // Early-stopping split, by whole groups; the normalisation comes from the fitting rows.
   std::vector<Eigen::Index> fit_rows, val_rows;
-  const std::vector<bool> held = o.validation_share > 0.0
-                                     ? grouped_holdout(groups, o.validation_share, o.seed + 1)
-                                     : std::vector<bool>(static_cast<std::size_t>(x.rows()), false);
-  for (Eigen::Index r = 0; r < x.rows(); ++r)
-    (held[static_cast<std::size_t>(r)] ? val_rows : fit_rows).push_back(r);
-  if (fit_rows.empty()) fit_rows.swap(val_rows);
+  split_rows(groups, x.rows(), o, fit_rows, val_rows);
   const Eigen::MatrixXd xf = rows_of(x, fit_rows), yf = rows_of(y, fit_rows);
   in_norm_ = Normaliser::fit(xf);
   out_norm_ = Normaliser::fit(yf);
@@ -163,9 +191,7 @@ TrainReport Mlp::train(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y, const
 
   // Glorot-uniform weights, zero biases.
   layers_.clear();
-  std::vector<int> sizes{static_cast<int>(x.cols())};
-  sizes.insert(sizes.end(), o.hidden.begin(), o.hidden.end());
-  sizes.push_back(static_cast<int>(y.cols()));
+  const std::vector<int> sizes = layer_sizes(x.cols(), o.hidden, y.cols());
   for (std::size_t l = 0; l + 1 < sizes.size(); ++l) {
     const double limit = std::sqrt(6.0 / (sizes[l] + sizes[l + 1]));
     std::uniform_real_distribution<double> u(-limit, limit);
@@ -174,11 +200,7 @@ TrainReport Mlp::train(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y, const
     layers_.push_back(std::move(layer));
   }
   std::vector<Moments> mw, mb;
-  for (const auto& l : layers_) {
-    mw.push_back(
-        {Eigen::MatrixXd::Zero(l.w.rows(), l.w.cols()), Eigen::MatrixXd::Zero(l.w.rows(), l.w.cols())});
-    mb.push_back({Eigen::MatrixXd::Zero(l.b.size(), 1), Eigen::MatrixXd::Zero(l.b.size(), 1)});
-  }
+  zero_moments(layers_, mw, mb);
 
   const Eigen::Index n = zx.cols();
   const Eigen::Index batch = o.batch == 0 ? n : std::min<Eigen::Index>(o.batch, n);

@@ -99,8 +99,9 @@ cv::Mat1b make_training_mask(cv::Size size, const std::vector<cv::Point>& object
   return mask;
 }
 
-SegmentResult segment_at(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
-                         const SegmentOptions& options) {
+namespace {
+
+void check_pair(const cv::Mat& left, const cv::Mat& right, cv::Point fixation) {
   if (left.empty() || right.empty()) throw icv::InputError("stereo pair: an image is empty");
   if (left.size() != right.size()) {
     throw icv::InputError("stereo pair: the left image is " + size_text(left) + " but the right is " +
@@ -114,16 +115,46 @@ SegmentResult segment_at(const cv::Mat& left, const cv::Mat& right, cv::Point fi
     throw icv::InputError("fixation (" + std::to_string(fixation.x) + ", " + std::to_string(fixation.y) +
                           ") lies outside the " + size_text(left) + " image");
   }
+}
+
+// Shrinks both images to `working_width` when they are wider; returns the scale factor (1: not).
+double shrink_to_working_width(cv::Mat& l, cv::Mat& r, int working_width) {
+  if (!(working_width > 0 && l.cols > working_width)) return 1.0;
+  const double f = static_cast<double>(working_width) / l.cols;
+  const cv::Size size(working_width, std::max(1, static_cast<int>(std::lround(l.rows * f))));
+  cv::Mat small_l, small_r;
+  cv::resize(l, small_l, size, 0, 0, cv::INTER_AREA);
+  cv::resize(r, small_r, size, 0, 0, cv::INTER_AREA);
+  l = small_l;
+  r = small_r;
+  return f;
+}
+
+// The match whose left point (scaled by `inv` to input pixels) is nearest to `fix`, and its
+// distance; -1 when there is none.
+int nearest_match(const std::vector<StereoMatch>& matches, float inv, cv::Point2f fix,
+                  double& nearest_distance) {
+  int nearest = -1;
+  for (int i = 0; i < static_cast<int>(matches.size()); ++i) {
+    const cv::Point2f p = matches[static_cast<std::size_t>(i)].left_point * inv - fix;
+    const double d = std::hypot(static_cast<double>(p.x), static_cast<double>(p.y));
+    if (d < nearest_distance) {
+      nearest_distance = d;
+      nearest = i;
+    }
+  }
+  return nearest;
+}
+
+}  // namespace
+
+SegmentResult segment_at(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
+                         const SegmentOptions& options) {
+  check_pair(left, right, fixation);
 
   // Shrink to the working width: the options' pixels are those, and it bounds the cost.
-  double f = 1.0;
   cv::Mat l = left, r = right;
-  if (options.working_width > 0 && left.cols > options.working_width) {
-    f = static_cast<double>(options.working_width) / left.cols;
-    const cv::Size size(options.working_width, std::max(1, static_cast<int>(std::lround(left.rows * f))));
-    cv::resize(left, l, size, 0, 0, cv::INTER_AREA);
-    cv::resize(right, r, size, 0, 0, cv::INTER_AREA);
-  }
+  const double f = shrink_to_working_width(l, r, options.working_width);
 
   SegmentResult res;
   const Features lf = detect_features(l, options.features);
@@ -150,16 +181,8 @@ SegmentResult segment_at(const cv::Mat& left, const cv::Mat& right, cv::Point fi
   // a small cluster, reported as too small: a skipped object, never a wrong one.
   const auto inv = static_cast<float>(1.0 / f);
   const cv::Point2f fix(static_cast<float>(fixation.x), static_cast<float>(fixation.y));
-  int nearest = -1;
   double nearest_distance = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < static_cast<int>(matches.size()); ++i) {
-    const cv::Point2f p = matches[static_cast<std::size_t>(i)].left_point * inv - fix;
-    const double d = std::hypot(static_cast<double>(p.x), static_cast<double>(p.y));
-    if (d < nearest_distance) {
-      nearest_distance = d;
-      nearest = i;
-    }
-  }
+  const int nearest = nearest_match(matches, inv, fix, nearest_distance);
   res.fixation_distance = nearest_distance;
   if (nearest_distance > options.max_fixation_distance) {
     return failed(res, SegmentFailure::no_cluster,
