@@ -14,7 +14,7 @@ install(TARGETS cgpip-evolve cgpip-apply cgpip-score cgpip-prune cgpip-emit icv-
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/cgpip/include/cgpip DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-  FILES_MATCHING PATTERN "*.hpp")
+  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.def")
 install(FILES ${CMAKE_BINARY_DIR}/generated/cgpip/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cgpip)
 set(ICV_INSTALLED_INCLUDE_DIRS base codegen hardware)
 foreach(lib icimage pipeline geometry localisation world saliency stereo)

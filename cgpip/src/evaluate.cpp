@@ -7,6 +7,7 @@
 #include <span>
 #include <utility>
 
+#include "cgpip/apply.hpp"
 #include "cgpip/rng.hpp"
 #include "cgpip/score_bound.hpp"
 
@@ -388,10 +389,9 @@ Counts count_filter(const LoadedGenome& filter, const TrainingSet& set) {
 }
 
 cv::Mat apply_filter(const LoadedGenome& genome, const cv::Mat& image_bgr8) {
-  const cv::Mat working = to_working_scale(image_bgr8, genome.max_side);
-  cv::Mat mask = DecodedFilter(genome).run(make_channels(working));
-  if (mask.size() != image_bgr8.size()) cv::resize(mask, mask, image_bgr8.size(), 0, 0, cv::INTER_NEAREST);
-  return mask;
+  return apply_at_working_scale(image_bgr8, genome.max_side, [&](const Channels& channels) {
+    return DecodedFilter(genome).run(channels);
+  });
 }
 
 }  // namespace cgpip

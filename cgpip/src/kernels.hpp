@@ -11,6 +11,7 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
+#include "cgpip/function_signatures.hpp"
 #include "cgpip/functions.hpp"
 
 namespace cgpip::detail {
@@ -117,80 +118,11 @@ cv::Mat local_mean(const cv::Mat& a, int w, int h);
 // Magnitude of the cached 9x9 complex Gabor filter for these (raw) genes.
 cv::Mat gabor_magnitude(const cv::Mat& a, int freq, int orient);
 
-#define CGPIP_KERNEL(name) cv::Mat name(const cv::Mat& a, const cv::Mat& b, const Params& p)
-
-// functions_arith.cpp
-CGPIP_KERNEL(k_const);
-CGPIP_KERNEL(k_nop);
-CGPIP_KERNEL(k_add);
-CGPIP_KERNEL(k_sub);
-CGPIP_KERNEL(k_mul);
-CGPIP_KERNEL(k_div);
-CGPIP_KERNEL(k_avg);
-CGPIP_KERNEL(k_absdiff);
-CGPIP_KERNEL(k_min);
-CGPIP_KERNEL(k_max);
-CGPIP_KERNEL(k_addc);
-CGPIP_KERNEL(k_subc);
-CGPIP_KERNEL(k_mulc);
-CGPIP_KERNEL(k_minc);
-CGPIP_KERNEL(k_maxc);
-CGPIP_KERNEL(k_log);
-CGPIP_KERNEL(k_exp);
-CGPIP_KERNEL(k_sqrt);
-CGPIP_KERNEL(k_pow);
-CGPIP_KERNEL(k_abs);
-CGPIP_KERNEL(k_invert);
-CGPIP_KERNEL(k_square);
-CGPIP_KERNEL(k_clamp);
-CGPIP_KERNEL(k_sigmoid);
-CGPIP_KERNEL(k_threshold);
-CGPIP_KERNEL(k_threshold_inv);
-CGPIP_KERNEL(k_in_range);
-CGPIP_KERNEL(k_min_value);
-CGPIP_KERNEL(k_max_value);
-CGPIP_KERNEL(k_avg_value);
-CGPIP_KERNEL(k_normalise);
-
-// functions_filter.cpp
-CGPIP_KERNEL(k_dilate);
-CGPIP_KERNEL(k_erode);
-CGPIP_KERNEL(k_open);
-CGPIP_KERNEL(k_close);
-CGPIP_KERNEL(k_morph_gradient);
-CGPIP_KERNEL(k_tophat);
-CGPIP_KERNEL(k_blackhat);
-CGPIP_KERNEL(k_gauss);
-CGPIP_KERNEL(k_gauss2);
-CGPIP_KERNEL(k_blur);
-CGPIP_KERNEL(k_median);
-CGPIP_KERNEL(k_local_median);
-CGPIP_KERNEL(k_bilateral);
-CGPIP_KERNEL(k_unsharpen);
-CGPIP_KERNEL(k_laplace);
-CGPIP_KERNEL(k_sobel);
-CGPIP_KERNEL(k_sobelx);
-CGPIP_KERNEL(k_sobely);
-CGPIP_KERNEL(k_canny);
-CGPIP_KERNEL(k_adaptive_threshold);
-CGPIP_KERNEL(k_local_min);
-CGPIP_KERNEL(k_local_max);
-CGPIP_KERNEL(k_local_avg);
-CGPIP_KERNEL(k_local_std);
-CGPIP_KERNEL(k_local_normalise);
-
-// functions_misc.cpp
-CGPIP_KERNEL(k_gabor);
-CGPIP_KERNEL(k_resize_then_gabor);
-CGPIP_KERNEL(k_equalise_hist);
-CGPIP_KERNEL(k_shift);
-CGPIP_KERNEL(k_shift_up);
-CGPIP_KERNEL(k_shift_down);
-CGPIP_KERNEL(k_shift_left);
-CGPIP_KERNEL(k_shift_right);
-CGPIP_KERNEL(k_rescale);
-CGPIP_KERNEL(k_distance_transform);
-
-#undef CGPIP_KERNEL
+// Every kernel of cgpip/functions.def (defined in functions_arith.cpp, functions_filter.cpp and
+// functions_misc.cpp), as a Kernel.
+#define CGPIP_FUNCTION(NAME, METHOD, SIG, KERNEL, DOC) \
+  cv::Mat KERNEL(const cv::Mat& a, const cv::Mat& b, const Params& p);
+#include "cgpip/functions.def"
+#undef CGPIP_FUNCTION
 
 }  // namespace cgpip::detail

@@ -556,8 +556,11 @@ std::string render_row(const FunctionSpec& f) {
 std::string render_doc() {
   std::ostringstream os;
   os << "# CGP-IP function table\n\n"
-     << "<!-- Generated from cgpip/src/functions_table.cpp; test_functions checks it. Regenerate "
-        "with ICV_UPDATE_DOCS=1 build/bin/test_cgpip --gtest_filter='FunctionDocs.*'. -->\n\n"
+     << "<!-- Generated from the function table (cgpip/include/cgpip/functions.def); test_functions checks "
+        "it. Regenerate with ICV_UPDATE_DOCS=1 build/bin/test_cgpip --gtest_filter='FunctionDocs.*'. -->\n\n"
+     << "A new function is one line in cgpip/include/cgpip/functions.def (its name, icImage method, "
+        "signature, kernel and mapping) and its kernel in cgpip/src/functions_*.cpp; the table, the "
+        "kernels' declarations and the icImage methods are expanded from that list.\n\n"
      << "Notation: k(p) = 2 min(|p|, 8) + 1, in [1, 17]; n(p) = max(1, |p|), at most 16. p0 is read "
         "clamped to [-1e9, 1e9] (NaN as 0), p1 and p2 clamped to [-16, 16]. Results that could "
         "leave the finite range are clamped to [-1e9, 1e9] with NaN as 0. Every neighbourhood "

@@ -55,8 +55,7 @@ TEST(IcImage, EveryFunctionWithAKernelHasItsMethod) {
       continue;
     }
     ++with_kernel;
-    ASSERT_NE(m, nullptr) << "icImage has no method for " << spec.name
-                          << " (runtime/icimage/src/icimage_functions.def)";
+    ASSERT_NE(m, nullptr) << "icImage has no method for " << spec.name << " (cgpip/functions.def)";
     EXPECT_EQ(m->method, spec.method) << spec.name;
     EXPECT_EQ(m->arity, spec.arity) << spec.name;
     EXPECT_EQ(m->uses, spec.uses) << spec.name << ": the method takes other genes than the function reads";

@@ -1,4 +1,4 @@
-// The icImage methods, generated from icimage_functions.def: each looks its kernel up in the
+// The icImage methods, expanded from cgpip/functions.def: each looks its kernel up in the
 // function table once (by name) and calls it, so that they compute exactly what the interpreter
 // computes.
 #include "icv/icimage/icimage.hpp"
@@ -71,69 +71,43 @@ icImage icImage::keepBlobs(const icImage& mask, double minShare, double maxShare
 }
 
 // clang-format off
-// Per signature: the parameter list, how it fills the genes, the second operand, the flags of the
-// genes it takes, the arity, and the arguments taken from a gene set `q` (for the registry).
-#define ICV_PARAMS_C_P0 float p0
+// Per signature of cgpip/functions.def (the parameter lists are ICV_PARAMS_* in icimage.hpp; the
+// arity and genes CGPIP_ARITY_* and CGPIP_USES_* in cgpip/function_signatures.hpp): how it fills the genes,
+// and the arguments taken from a gene set `q` (for the registry).
 #define ICV_FILL_C_P0 p.p0 = p0;
-#define ICV_USES_C_P0 cgpip::kUsesP0
-#define ICV_ARITY_C_P0 0
 #define ICV_ARGS_C_P0 q.p0
 
-#define ICV_PARAMS_U
 #define ICV_FILL_U
-#define ICV_USES_U cgpip::kUsesNone
-#define ICV_ARITY_U 1
 #define ICV_ARGS_U
 
-#define ICV_PARAMS_BIN const icImage& other
 #define ICV_FILL_BIN require_same_size(mat_, other.mat_, method);
-#define ICV_USES_BIN cgpip::kUsesNone
-#define ICV_ARITY_BIN 2
 #define ICV_ARGS_BIN b
 
-#define ICV_PARAMS_U_P0 float p0
 #define ICV_FILL_U_P0 p.p0 = p0;
-#define ICV_USES_U_P0 cgpip::kUsesP0
-#define ICV_ARITY_U_P0 1
 #define ICV_ARGS_U_P0 q.p0
 
-#define ICV_PARAMS_U_P1 int p1
 #define ICV_FILL_U_P1 p.p1 = p1;
-#define ICV_USES_U_P1 cgpip::kUsesP1
-#define ICV_ARITY_U_P1 1
 #define ICV_ARGS_U_P1 q.p1
 
-#define ICV_PARAMS_U_P0_P1 float p0, int p1
 #define ICV_FILL_U_P0_P1 \
   p.p0 = p0;             \
   p.p1 = p1;
-#define ICV_USES_U_P0_P1 (cgpip::kUsesP0 | cgpip::kUsesP1)
-#define ICV_ARITY_U_P0_P1 1
 #define ICV_ARGS_U_P0_P1 q.p0, q.p1
 
-#define ICV_PARAMS_U_P1_P2 int p1, int p2
 #define ICV_FILL_U_P1_P2 \
   p.p1 = p1;             \
   p.p2 = p2;
-#define ICV_USES_U_P1_P2 (cgpip::kUsesP1 | cgpip::kUsesP2)
-#define ICV_ARITY_U_P1_P2 1
 #define ICV_ARGS_U_P1_P2 q.p1, q.p2
 
-#define ICV_PARAMS_U_GF_GO int gabor_frequency, int gabor_orientation
 #define ICV_FILL_U_GF_GO          \
   p.gabor_freq = gabor_frequency; \
   p.gabor_orient = gabor_orientation;
-#define ICV_USES_U_GF_GO (cgpip::kUsesGaborFreq | cgpip::kUsesGaborOrient)
-#define ICV_ARITY_U_GF_GO 1
 #define ICV_ARGS_U_GF_GO q.gabor_freq, q.gabor_orient
 
-#define ICV_PARAMS_U_P0_GF_GO float p0, int gabor_frequency, int gabor_orientation
 #define ICV_FILL_U_P0_GF_GO       \
   p.p0 = p0;                      \
   p.gabor_freq = gabor_frequency; \
   p.gabor_orient = gabor_orientation;
-#define ICV_USES_U_P0_GF_GO (cgpip::kUsesP0 | cgpip::kUsesGaborFreq | cgpip::kUsesGaborOrient)
-#define ICV_ARITY_U_P0_GF_GO 1
 #define ICV_ARGS_U_P0_GF_GO q.p0, q.gabor_freq, q.gabor_orient
 
 // The kernel's second operand: `other` for binary methods, else the image itself (as in the
@@ -148,7 +122,7 @@ icImage icImage::keepBlobs(const icImage& mask, double minShare, double maxShare
 #define ICV_SECOND_U_GF_GO mat_
 #define ICV_SECOND_U_P0_GF_GO mat_
 
-#define X(NAME, METHOD, SIG)                                          \
+#define CGPIP_FUNCTION(NAME, METHOD, SIG, KERNEL, DOC)            \
   icImage icImage::METHOD(ICV_PARAMS_##SIG) const {                   \
     static const cgpip::Kernel kernel = kernel_of(#NAME);             \
     [[maybe_unused]] constexpr std::string_view method = #METHOD;     \
@@ -157,20 +131,20 @@ icImage icImage::keepBlobs(const icImage& mask, double minShare, double maxShare
     ICV_FILL_##SIG                                                    \
     return icImage(kernel(mat_, ICV_SECOND_##SIG, p));                \
   }
-#include "icimage_functions.def"
-#undef X
+#include <cgpip/functions.def>
+#undef CGPIP_FUNCTION
 // clang-format on
 
 namespace {
 
-#define X(NAME, METHOD, SIG)                                                              \
-  MethodEntry{#NAME, #METHOD, ICV_ARITY_##SIG, static_cast<std::uint8_t>(ICV_USES_##SIG), \
-              [](const icImage& a, [[maybe_unused]] const icImage& b,                     \
+#define CGPIP_FUNCTION(NAME, METHOD, SIG, KERNEL, DOC)                                        \
+  MethodEntry{#NAME, #METHOD, CGPIP_ARITY_##SIG, static_cast<std::uint8_t>(CGPIP_USES_##SIG), \
+              [](const icImage& a, [[maybe_unused]] const icImage& b,                         \
                  [[maybe_unused]] const cgpip::Params& q) { return a.METHOD(ICV_ARGS_##SIG); }},
 constexpr std::array kRegistry = {
-#include "icimage_functions.def"
+#include <cgpip/functions.def>
 };
-#undef X
+#undef CGPIP_FUNCTION
 
 }  // namespace
 

@@ -3,10 +3,10 @@
 
 #include <dlfcn.h>
 
+#include <cgpip/apply.hpp>
 #include <cgpip/dataset.hpp>
 #include <cgpip/evaluate.hpp>
 #include <cgpip/version.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "icv/icimage/filter_plugin.hpp"
 
@@ -124,10 +124,8 @@ NamedFilter load_named_filter(const std::string& spec, const CompileOptions& opt
 }
 
 cv::Mat apply_to_frame(const Filter& filter, const cv::Mat& bgr8) {
-  const cv::Mat working = cgpip::to_working_scale(bgr8, filter.max_side());
-  cv::Mat mask = filter.run(cgpip::make_channels(working));
-  if (mask.size() != bgr8.size()) cv::resize(mask, mask, bgr8.size(), 0, 0, cv::INTER_NEAREST);
-  return mask;
+  return cgpip::apply_at_working_scale(bgr8, filter.max_side(),
+                                       [&](const cgpip::Channels& channels) { return filter.run(channels); });
 }
 
 }  // namespace icv

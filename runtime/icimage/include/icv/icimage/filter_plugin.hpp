@@ -27,12 +27,12 @@ struct FilterPluginV1 {
   void (*run)(const cv::Mat* channels, cv::Mat* mask);
 };
 
+// The host has made the channels at the filter's working scale (cgpip::apply_at_working_scale,
+// or once for all the filters of a scale) and scales the mask back.
 template <class Filter>
 void run_plugin_filter(const cv::Mat* channels, cv::Mat* mask) {
   Filter filter;  // one instance a call: runs on several frames and eyes at once stay independent
-  for (std::size_t c = 0; c < filter.InputImages.size(); ++c) filter.InputImages[c] = icImage(channels[c]);
-  const icImage out = filter.runFilter();
-  *mask = out.mat() != 0.0f;
+  *mask = run_on_channels(filter, std::span<const cv::Mat, 7>(channels, 7)).mat() != 0.0f;
 }
 
 template <class Filter>

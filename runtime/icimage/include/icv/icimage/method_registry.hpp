@@ -20,7 +20,7 @@ struct MethodEntry {
   icImage (*invoke)(const icImage& a, const icImage& b, const cgpip::Params& p);
 };
 
-// Every icImage method, in the order of runtime/icimage/src/icimage_functions.def.
+// Every icImage method, in the order of cgpip/functions.def.
 std::span<const MethodEntry> method_registry();
 
 // The entry for a function name, or nullptr.
