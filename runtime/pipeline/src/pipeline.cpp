@@ -167,146 +167,187 @@ Pipeline::Pipeline(std::unique_ptr<Input> input, std::vector<std::unique_ptr<Sta
       options_(std::move(options)) {}
 Pipeline::~Pipeline() = default;
 
-RunStats Pipeline::run() {
-  constexpr std::size_t kMaxReasons = 20;
-  RunStats stats;
-  // Samples by timed step: the input, each stage, the sinks (prepare + write).
-  std::vector<std::vector<double>> samples(stages_.size() + 2);
-  std::vector<std::vector<double>> filter_samples(options_.filter_names.size());
-  std::vector<double> latencies;
-  hw::RealtimePacer pacer;
-  std::int64_t delivered = 0;
-  const Clock::time_point start = Clock::now();
+namespace {
+
+// One run's state: the three steps of the TBB pipeline (read, process, write) and the failure
+// that stops it. The read and write steps run serially, in frame order; process in parallel.
+class FrameLoop {
+ public:
+  FrameLoop(Input& input, std::vector<std::unique_ptr<Stage>>& stages,
+            std::vector<std::unique_ptr<Sink>>& sinks, const PipelineOptions& options)
+      : input_(input),
+        stages_(stages),
+        sinks_(sinks),
+        options_(options),
+        samples_(stages.size() + 2),
+        filter_samples_(options.filter_names.size()) {}
+
+  // Runs the frames through; every sink is finished, and a failure rethrown after that.
+  RunStats run() {
+    const Clock::time_point start = Clock::now();
+    try {
+      tbb::parallel_pipeline(
+          std::max<std::size_t>(1, options_.max_in_flight),
+          tbb::make_filter<void, std::shared_ptr<FrameData>>(
+              tbb::filter_mode::serial_in_order,
+              [this](tbb::flow_control& control) { return read(control); }) &
+              tbb::make_filter<std::shared_ptr<FrameData>, std::shared_ptr<FrameData>>(
+                  tbb::filter_mode::parallel,
+                  [this](std::shared_ptr<FrameData> frame) { return process(std::move(frame)); }) &
+              tbb::make_filter<std::shared_ptr<FrameData>, void>(
+                  tbb::filter_mode::serial_in_order,
+                  [this](std::shared_ptr<FrameData> frame) { write(*frame); }));
+    } catch (...) {
+      failure_ = std::current_exception();
+    }
+    finish_sinks();
+    if (failure_) std::rethrow_exception(failure_);
+    stats_.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+    summarise_timings();
+    stats_.input_counters = input_.counters();
+    return std::move(stats_);
+  }
+
+ private:
+  static constexpr std::size_t kMaxReasons = 20;
+  static constexpr std::int64_t kNoFailure = std::numeric_limits<std::int64_t>::max();
+
+  // The next frame from the input (skipped ones counted), or nullptr when the run ends.
+  std::shared_ptr<FrameData> read(tbb::flow_control& control) {
+    while (true) {
+      if (failed_at_.load() != kNoFailure) {
+        control.stop();
+        return nullptr;
+      }
+      if ((options_.max_frames >= 0 && delivered_ >= options_.max_frames) ||
+          (options_.should_stop && options_.should_stop())) {
+        stats_.interrupted = options_.should_stop && options_.should_stop();
+        control.stop();
+        return nullptr;
+      }
+      const Clock::time_point read_start = Clock::now();
+      Input::Result r = input_.next();
+      if (r.kind == Input::Result::Kind::End) {
+        control.stop();
+        return nullptr;
+      }
+      if (r.kind == Input::Result::Kind::Skipped) {
+        ++stats_.skipped;
+        if (stats_.skip_reasons.size() < kMaxReasons) stats_.skip_reasons.push_back(r.reason);
+        if (options_.on_skip) options_.on_skip(r.reason);
+        continue;
+      }
+      const double read_ms = ms_between(read_start, Clock::now());
+      if (options_.warm_up && delivered_ == 0) warm_up(r.eyes);
+      if (options_.realtime) pacer_.wait(r.eyes.front().frame.timestamp);
+      auto frame = std::make_shared<FrameData>();
+      frame->index = delivered_++;
+      frame->timestamp = r.eyes.front().frame.timestamp;
+      frame->eyes = std::move(r.eyes);
+      frame->arrival = Clock::now();
+      frame->stage_ms.assign(stages_.size() + 2, 0.0);
+      frame->stage_ms[0] = read_ms;
+      frame->prepared.resize(sinks_.size());
+      return frame;
+    }
+  }
+
+  // The stages once on a copy of the first frame's images, untimed (PipelineOptions::warm_up).
+  void warm_up(const std::vector<EyeFrame>& eyes) {
+    const Clock::time_point warm_start = Clock::now();
+    FrameData warm;
+    for (const auto& eye : eyes) warm.eyes.push_back({eye.eye, eye.frame, {}, {}});
+    for (auto& stage : stages_) stage->warm_up(warm);
+    stats_.warm_up_ms = ms_between(warm_start, Clock::now());
+  }
+
+  // The stages, then every sink's prepare(); parallel.
+  std::shared_ptr<FrameData> process(std::shared_ptr<FrameData> frame) {
+    try {
+      for (std::size_t s = 0; s < stages_.size(); ++s) {
+        const Clock::time_point t = Clock::now();
+        stages_[s]->process(*frame);
+        frame->stage_ms[s + 1] = ms_between(t, Clock::now());
+      }
+      const Clock::time_point t = Clock::now();
+      for (std::size_t k = 0; k < sinks_.size(); ++k) frame->prepared[k] = sinks_[k]->prepare(*frame);
+      frame->stage_ms.back() = ms_between(t, Clock::now());
+    } catch (...) {
+      record_failure(frame->index);
+    }
+    return frame;
+  }
+
+  // Every sink's write(), then the frame's timings; serial, in frame order.
+  void write(FrameData& frame) {
+    if (frame.index >= failed_at_.load()) return;  // after a failure: not written
+    const Clock::time_point t = Clock::now();
+    try {
+      for (std::size_t k = 0; k < sinks_.size(); ++k) sinks_[k]->write(frame, frame.prepared[k]);
+    } catch (...) {
+      record_failure(frame.index);
+      return;
+    }
+    const Clock::time_point done = Clock::now();
+    frame.stage_ms.back() += ms_between(t, done);
+    latencies_.push_back(ms_between(frame.arrival, done));
+    for (std::size_t s = 0; s < samples_.size(); ++s) samples_[s].push_back(frame.stage_ms[s]);
+    for (const auto& eye : frame.eyes) {
+      for (std::size_t f = 0; f < eye.detections.size() && f < filter_samples_.size(); ++f)
+        filter_samples_[f].push_back(eye.detections[f].run_ms);
+    }
+    ++stats_.frames;
+    if (options_.on_frame) options_.on_frame(stats_.frames);
+  }
 
   // A failing stage or sink must not throw through TBB: a cancelled parallel_pipeline never
   // destroys the frames in flight. The first failure is kept; the input stops, the frames from the
   // failed one on are not written, and it is rethrown once every sink is finished.
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  std::atomic<std::int64_t> failed_at{std::numeric_limits<std::int64_t>::max()};
-  const auto record_failure = [&](std::int64_t index) {
-    const std::lock_guard<std::mutex> lock(failure_mutex);
-    if (!failure) failure = std::current_exception();
-    if (index < failed_at.load()) failed_at.store(index);
-  };
-  try {
-    tbb::parallel_pipeline(std::max<std::size_t>(1, options_.max_in_flight),
-                           tbb::make_filter<void, std::shared_ptr<FrameData>>(
-                               tbb::filter_mode::serial_in_order,
-                               [&](tbb::flow_control& control) -> std::shared_ptr<FrameData> {
-                                 while (true) {
-                                   if (failed_at.load() != std::numeric_limits<std::int64_t>::max()) {
-                                     control.stop();
-                                     return nullptr;
-                                   }
-                                   if ((options_.max_frames >= 0 && delivered >= options_.max_frames) ||
-                                       (options_.should_stop && options_.should_stop())) {
-                                     stats.interrupted = options_.should_stop && options_.should_stop();
-                                     control.stop();
-                                     return nullptr;
-                                   }
-                                   const Clock::time_point read_start = Clock::now();
-                                   Input::Result r = input_->next();
-                                   if (r.kind == Input::Result::Kind::End) {
-                                     control.stop();
-                                     return nullptr;
-                                   }
-                                   if (r.kind == Input::Result::Kind::Skipped) {
-                                     ++stats.skipped;
-                                     if (stats.skip_reasons.size() < kMaxReasons)
-                                       stats.skip_reasons.push_back(r.reason);
-                                     if (options_.on_skip) options_.on_skip(r.reason);
-                                     continue;
-                                   }
-                                   const double read_ms = ms_between(read_start, Clock::now());
-                                   if (options_.warm_up && delivered == 0) {
-                                     const Clock::time_point warm_start = Clock::now();
-                                     FrameData warm;
-                                     for (const auto& eye : r.eyes)
-                                       warm.eyes.push_back({eye.eye, eye.frame, {}, {}});
-                                     for (auto& stage : stages_) stage->warm_up(warm);
-                                     stats.warm_up_ms = ms_between(warm_start, Clock::now());
-                                   }
-                                   if (options_.realtime) pacer.wait(r.eyes.front().frame.timestamp);
-                                   auto frame = std::make_shared<FrameData>();
-                                   frame->index = delivered++;
-                                   frame->timestamp = r.eyes.front().frame.timestamp;
-                                   frame->eyes = std::move(r.eyes);
-                                   frame->arrival = Clock::now();
-                                   frame->stage_ms.assign(stages_.size() + 2, 0.0);
-                                   frame->stage_ms[0] = read_ms;
-                                   frame->prepared.resize(sinks_.size());
-                                   return frame;
-                                 }
-                               }) &
-                               tbb::make_filter<std::shared_ptr<FrameData>, std::shared_ptr<FrameData>>(
-                                   tbb::filter_mode::parallel,
-                                   [&](std::shared_ptr<FrameData> frame) {
-                                     try {
-                                       for (std::size_t s = 0; s < stages_.size(); ++s) {
-                                         const Clock::time_point t = Clock::now();
-                                         stages_[s]->process(*frame);
-                                         frame->stage_ms[s + 1] = ms_between(t, Clock::now());
-                                       }
-                                       const Clock::time_point t = Clock::now();
-                                       for (std::size_t k = 0; k < sinks_.size(); ++k)
-                                         frame->prepared[k] = sinks_[k]->prepare(*frame);
-                                       frame->stage_ms.back() = ms_between(t, Clock::now());
-                                     } catch (...) {
-                                       record_failure(frame->index);
-                                     }
-                                     return frame;
-                                   }) &
-                               tbb::make_filter<std::shared_ptr<FrameData>, void>(
-                                   tbb::filter_mode::serial_in_order, [&](std::shared_ptr<FrameData> frame) {
-                                     if (frame->index >= failed_at.load())
-                                       return;  // after a failure: not written
-                                     const Clock::time_point t = Clock::now();
-                                     try {
-                                       for (std::size_t k = 0; k < sinks_.size(); ++k)
-                                         sinks_[k]->write(*frame, frame->prepared[k]);
-                                     } catch (...) {
-                                       record_failure(frame->index);
-                                       return;
-                                     }
-                                     const Clock::time_point done = Clock::now();
-                                     frame->stage_ms.back() += ms_between(t, done);
-                                     latencies.push_back(ms_between(frame->arrival, done));
-                                     for (std::size_t s = 0; s < samples.size(); ++s)
-                                       samples[s].push_back(frame->stage_ms[s]);
-                                     for (const auto& eye : frame->eyes) {
-                                       for (std::size_t f = 0;
-                                            f < eye.detections.size() && f < filter_samples.size(); ++f) {
-                                         filter_samples[f].push_back(eye.detections[f].run_ms);
-                                       }
-                                     }
-                                     ++stats.frames;
-                                     if (options_.on_frame) options_.on_frame(stats.frames);
-                                   }));
-  } catch (...) {
-    failure = std::current_exception();
+  void record_failure(std::int64_t index) {
+    const std::lock_guard<std::mutex> lock(failure_mutex_);
+    if (!failure_) failure_ = std::current_exception();
+    if (index < failed_at_.load()) failed_at_.store(index);
   }
+
   // Every sink is finished, also after a failure: what was written stays complete.
-  for (auto& sink : sinks_) {
-    try {
-      sink->finish();
-    } catch (...) {
-      if (!failure) failure = std::current_exception();
+  void finish_sinks() {
+    for (auto& sink : sinks_) {
+      try {
+        sink->finish();
+      } catch (...) {
+        if (!failure_) failure_ = std::current_exception();
+      }
     }
   }
-  if (failure) std::rethrow_exception(failure);
 
-  stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  stats.stages.emplace_back("input", summarise(samples[0]));
-  for (std::size_t s = 0; s < stages_.size(); ++s)
-    stats.stages.emplace_back(stages_[s]->name(), summarise(samples[s + 1]));
-  stats.stages.emplace_back("sinks", summarise(samples.back()));
-  for (std::size_t f = 0; f < filter_samples.size(); ++f) {
-    stats.filters.emplace_back(options_.filter_names[f], summarise(filter_samples[f]));
+  void summarise_timings() {
+    stats_.stages.emplace_back("input", summarise(samples_[0]));
+    for (std::size_t s = 0; s < stages_.size(); ++s)
+      stats_.stages.emplace_back(stages_[s]->name(), summarise(samples_[s + 1]));
+    stats_.stages.emplace_back("sinks", summarise(samples_.back()));
+    for (std::size_t f = 0; f < filter_samples_.size(); ++f)
+      stats_.filters.emplace_back(options_.filter_names[f], summarise(filter_samples_[f]));
+    stats_.latency = summarise(latencies_);
   }
-  stats.latency = summarise(latencies);
-  stats.input_counters = input_->counters();
-  return stats;
-}
+
+  Input& input_;
+  std::vector<std::unique_ptr<Stage>>& stages_;
+  std::vector<std::unique_ptr<Sink>>& sinks_;
+  const PipelineOptions& options_;
+  RunStats stats_;
+  // Samples by timed step: the input, each stage, the sinks (prepare + write).
+  std::vector<std::vector<double>> samples_;
+  std::vector<std::vector<double>> filter_samples_;
+  std::vector<double> latencies_;
+  hw::RealtimePacer pacer_;
+  std::int64_t delivered_ = 0;
+  std::exception_ptr failure_;
+  std::mutex failure_mutex_;
+  std::atomic<std::int64_t> failed_at_{kNoFailure};
+};
+
+}  // namespace
+
+RunStats Pipeline::run() { return FrameLoop(*input_, stages_, sinks_, options_).run(); }
 
 }  // namespace icv
