@@ -62,8 +62,26 @@ nlohmann::json detections_json(const FrameData& frame, const std::vector<std::st
   }
   line["eyes"] = std::move(sources);
   line["filters"] = std::move(filters);
+  if (frame.localisation) {
+    nlohmann::json positions = nlohmann::json::object();
+    for (const auto& [name, position] : *frame.localisation) positions[name] = position_json(position);
+    line["localisation"] = std::move(positions);
+  }
   for (const auto& [key, value] : frame.extra.items()) line[key] = value;
   return line;
+}
+
+nlohmann::json position_json(const ObjectPosition& position) {
+  if (!position.point) return {{"position", nullptr}, {"reason", position.reason}};
+  const cv::Point3d& p = *position.point;
+  nlohmann::json out = {
+      {"x", p.x}, {"y", p.y}, {"z", p.z}, {"frame", position.frame}, {"source", position.source}};
+  if (position.residual_m) out["residual_m"] = *position.residual_m;
+  if (position.range_m) out["range_m"] = *position.range_m;
+  if (position.left_px) out["left_px"] = {position.left_px->x, position.left_px->y};
+  if (position.right_px) out["right_px"] = {position.right_px->x, position.right_px->y};
+  if (position.joint_speed_dps) out["joint_speed_dps"] = *position.joint_speed_dps;
+  return out;
 }
 
 std::string detections_bottle(const FrameData& frame, const std::vector<std::string>& filter_names) {

@@ -86,10 +86,12 @@ class GazeSink final : public Sink {
                                  {"eye", frame.eyes[0].eye},
                                  {"pixel", {c.x, c.y}},
                                  {"point", nullptr}};
-        const auto loc = frame.extra.find("localisation");
-        if (loc != frame.extra.end() && loc->contains(config_.track) && (*loc)[config_.track].contains("x")) {
-          const auto& p = (*loc)[config_.track];
-          target["point"] = {p["x"], p["y"], p["z"]};
+        if (frame.localisation) {
+          const auto it = frame.localisation->find(config_.track);
+          if (it != frame.localisation->end() && it->second.point) {
+            const cv::Point3d& p = *it->second.point;
+            target["point"] = {p.x, p.y, p.z};
+          }
         }
         target["new"] = !tracking_;
         tracking_ = true;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <icv/geometry/stereo.hpp>
+#include <map>
 
 #include "icv/pipeline/localisation_stage.hpp"
 
@@ -13,6 +14,20 @@ std::string decimal3(double s) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.3f", s);
   return buffer;
+}
+
+ObjectPosition no_position(std::string reason) {
+  ObjectPosition out;
+  out.reason = std::move(reason);
+  return out;
+}
+
+ObjectPosition position_at(double x, double y, double z, std::string frame, std::string source) {
+  ObjectPosition out;
+  out.point = cv::Point3d(x, y, z);
+  out.frame = std::move(frame);
+  out.source = std::move(source);
+  return out;
 }
 
 }  // namespace
@@ -80,36 +95,36 @@ class LocalisationStage : public Stage {
   std::string name() const override { return "localisation"; }
 
   void process(FrameData& frame) override {
-    nlohmann::json out = nlohmann::json::object();
-    const auto no_position = [&](const std::string& reason) {
-      for (const auto& n : config_.filter_names) out[n] = {{"position", nullptr}, {"reason", reason}};
+    std::map<std::string, ObjectPosition> out;
+    const auto none = [&](const std::string& reason) {
+      for (const auto& n : config_.filter_names) out[n] = no_position(reason);
     };
     if (frame.eyes.size() != 2) {
-      no_position("localisation needs both eyes");
+      none("localisation needs both eyes");
     } else {
       const auto joints = joints_at(config_, frame.timestamp);
       if (const auto* reason = std::get_if<std::string>(&joints)) {
-        no_position(*reason);
+        none(*reason);
       } else {
         const auto& j = std::get<Joints>(joints);
         const bool limited = std::isfinite(config_.max_joint_speed);
         if (limited && !j.speed_dps) {
-          no_position("the joints' speed is unknown (fewer than two encoder readings within " +
-                      decimal3(config_.encoder_tolerance) + " s of the frame) and --max-joint-speed is set");
+          none("the joints' speed is unknown (fewer than two encoder readings within " +
+               decimal3(config_.encoder_tolerance) + " s of the frame) and --max-joint-speed is set");
         } else if (limited && *j.speed_dps > config_.max_joint_speed) {
-          no_position("a joint turns at " + decimal3(*j.speed_dps) + " deg/s, over --max-joint-speed " +
-                      decimal3(config_.max_joint_speed));
+          none("a joint turns at " + decimal3(*j.speed_dps) + " deg/s, over --max-joint-speed " +
+               decimal3(config_.max_joint_speed));
         } else {
           const Pose pose{j.head, j.torso, frame.eyes[0].frame.image.size()};
           const auto locator = at_pose(pose);
           for (std::size_t f = 0; f < config_.filter_names.size(); ++f) {
-            nlohmann::json& entry = out[config_.filter_names[f]] = locate(*locator, frame, f);
-            if (j.speed_dps && entry.contains("x")) entry["joint_speed_dps"] = *j.speed_dps;
+            ObjectPosition& entry = out[config_.filter_names[f]] = locate(*locator, frame, f);
+            if (j.speed_dps && entry.point) entry.joint_speed_dps = *j.speed_dps;
           }
         }
       }
     }
-    frame.extra["localisation"] = std::move(out);
+    frame.localisation = std::move(out);
   }
 
  protected:
@@ -118,15 +133,15 @@ class LocalisationStage : public Stage {
     const std::vector<double>& torso;
     cv::Size image_size;
   };
-  // Positions of blob pairs at one pose: {"x", "y", "z", ...} or {"position": null, "reason"}.
+  // Positions of blob pairs at one pose, or why there is none.
   struct Locator {
     virtual ~Locator() = default;
-    virtual nlohmann::json locate(cv::Point2d left, cv::Point2d right) const = 0;
+    virtual ObjectPosition locate(cv::Point2d left, cv::Point2d right) const = 0;
   };
   virtual std::unique_ptr<Locator> at_pose(const Pose& pose) const = 0;
 
  private:
-  static nlohmann::json locate(const Locator& locator, const FrameData& frame, std::size_t f) {
+  static ObjectPosition locate(const Locator& locator, const FrameData& frame, std::size_t f) {
     const auto& left = frame.eyes[0].detections;
     const auto& right = frame.eyes[1].detections;
     const bool in_left = f < left.size() && !left[f].blobs.empty();
@@ -134,13 +149,13 @@ class LocalisationStage : public Stage {
     if (!in_left || !in_right) {
       const std::string missing =
           !in_left && !in_right ? "either eye" : (!in_left ? "the left eye" : "the right eye");
-      return {{"position", nullptr}, {"reason", "no blob in " + missing}};
+      return no_position("no blob in " + missing);
     }
     const cv::Point2d l = left[f].blobs.front().centroid, r = right[f].blobs.front().centroid;
-    nlohmann::json out = locator.locate(l, r);
-    if (out.contains("x")) {
-      out["left_px"] = {l.x, l.y};
-      out["right_px"] = {r.x, r.y};
+    ObjectPosition out = locator.locate(l, r);
+    if (out.point) {
+      out.left_px = l;
+      out.right_px = r;
     }
     return out;
   }
@@ -162,25 +177,25 @@ class GeometricLocalisation final : public LocalisationStage {
         : view(std::move(v)), range(r) {}
     geometry::StereoView view;
     std::optional<std::pair<double, double>> range;
-    nlohmann::json locate(cv::Point2d l, cv::Point2d r) const override {
+    ObjectPosition locate(cv::Point2d l, cv::Point2d r) const override {
       if (range) {
         const geometry::Ray left = view.ray(geometry::Eye::left, {l.x, l.y});
         const geometry::Ray right = view.ray(geometry::Eye::right, {r.x, r.y});
         const auto p = geometry::locate_within(left, right, range->first, range->second);
-        nlohmann::json out{{"x", p.point.x()}, {"y", p.point.y()}, {"z", p.point.z()}, {"frame", "root"}};
+        ObjectPosition out = position_at(p.point.x(), p.point.y(), p.point.z(), "root",
+                                         p.clamped ? "clamped" : "triangulated");
         if (p.clamped) {
-          out["source"] = "clamped";
-          out["range_m"] = (p.point - (left.origin + right.origin) / 2.0).norm();
+          out.range_m = (p.point - (left.origin + right.origin) / 2.0).norm();
         } else {
-          out["source"] = "triangulated";
-          out["residual_m"] = p.residual;
+          out.residual_m = p.residual;
         }
         return out;
       }
       const auto t = view.triangulate({l.x, l.y}, {r.x, r.y});
-      if (!t) return {{"position", nullptr}, {"reason", "the two rays do not meet in front of the eyes"}};
-      return {{"x", t->point.x()}, {"y", t->point.y()},        {"z", t->point.z()},
-              {"frame", "root"},   {"source", "triangulated"}, {"residual_m", t->residual}};
+      if (!t) return no_position("the two rays do not meet in front of the eyes");
+      ObjectPosition out = position_at(t->point.x(), t->point.y(), t->point.z(), "root", "triangulated");
+      out.residual_m = t->residual;
+      return out;
     }
   };
   std::unique_ptr<Locator> at_pose(const Pose& pose) const override {
@@ -240,13 +255,13 @@ class ModelLocalisation final : public LocalisationStage {
     Predictor(const ModelLocalisation* s, Pose p) : stage(s), pose(p) {}
     const ModelLocalisation* stage;
     Pose pose;
-    nlohmann::json locate(cv::Point2d l, cv::Point2d r) const override { return stage->predict(pose, l, r); }
+    ObjectPosition locate(cv::Point2d l, cv::Point2d r) const override { return stage->predict(pose, l, r); }
   };
   std::unique_ptr<Locator> at_pose(const Pose& pose) const override {
     return std::make_unique<Predictor>(this, pose);
   }
 
-  nlohmann::json predict(const Pose& pose, cv::Point2d l, cv::Point2d r) const {
+  ObjectPosition predict(const Pose& pose, cv::Point2d l, cv::Point2d r) const {
     const auto& spec = model_.spec();
     // The model's pixels are at its training resolution.
     const double sx = static_cast<double>(spec.image_width) / pose.image_size.width;
@@ -283,14 +298,11 @@ class ModelLocalisation final : public LocalisationStage {
     const localisation::Localiser::Prediction pr = model_.predict_rows(row);
     const Eigen::MatrixXd& p = pr.values;
     if (!p.row(0).allFinite()) {
-      return {{"position", nullptr}, {"reason", "the model has no position for this blob pair"}};
+      return no_position("the model has no position for this blob pair");
     }
     const double unit = spec.geometry.target_units_per_metre;
-    return {{"x", p(0, 0) / unit},
-            {"y", p(0, 1) / unit},
-            {"z", p(0, 2) / unit},
-            {"frame", "model"},
-            {"source", localisation::to_string(pr.source.front())}};
+    return position_at(p(0, 0) / unit, p(0, 1) / unit, p(0, 2) / unit, "model",
+                       localisation::to_string(pr.source.front()));
   }
 
   localisation::Localiser model_;

@@ -23,15 +23,15 @@ class WorldSink final : public Sink {
   std::string name() const override { return "world"; }
 
   void write(const FrameData& frame, const std::any&) override {
-    const auto loc = frame.extra.find("localisation");
     for (std::size_t f = 0; f < config_.filter_names.size(); ++f) {
-      if (loc == frame.extra.end()) break;
-      const auto it = loc->find(config_.filter_names[f]);
-      if (it == loc->end() || !it->contains("x")) continue;
+      if (!frame.localisation) break;
+      const auto it = frame.localisation->find(config_.filter_names[f]);
+      if (it == frame.localisation->end() || !it->second.point) continue;
       world::Observation o;
       o.name = config_.filter_names[f];
-      o.position = {(*it)["x"].get<double>(), (*it)["y"].get<double>(), (*it)["z"].get<double>()};
-      o.frame = it->value("frame", std::string("root"));
+      const cv::Point3d& p = *it->second.point;
+      o.position = {p.x, p.y, p.z};
+      o.frame = it->second.frame;
       o.left = largest_box(frame, 0, f);
       o.right = largest_box(frame, 1, f);
       o.time = frame.timestamp;

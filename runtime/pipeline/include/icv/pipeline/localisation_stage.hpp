@@ -65,22 +65,22 @@ using EncoderOpener = std::function<std::shared_ptr<const hw::EncoderHistory>(co
 LocalisationConfig encoder_config(const std::string& specs, geometry::HeadVersion version, double tolerance,
                                   const EncoderOpener& open);
 
-// Writes FrameData::extra["localisation"][NAME] for every filter:
-//   {"x", "y", "z"} (root frame, metres), "frame": "root", "source": "triangulated" with
-//   "residual_m" (distance between the two rays), or "clamped" (config.working_range_m) with the
-//   "range_m" it was clamped to,
-//   "left_px", "right_px", "joint_speed_dps" (when known); or {"position": null, "reason": "..."} when there
-//   is no position to give (a blob missing in one eye, no encoder reading near the frame, a joint
-//   faster than config.max_joint_speed, rays that do not meet in front and no working range).
+// Sets FrameData::localisation[NAME] for every filter: the point (root frame, metres), frame
+//   "root", source "triangulated" with residual_m (distance between the two rays), or "clamped"
+//   (config.working_range_m) with the range_m it was clamped to, the blob centres left_px and
+//   right_px, joint_speed_dps (when known); or no point and the reason when there is no position
+//   to give (a blob missing in one eye, no encoder reading near the frame, a joint faster than
+//   config.max_joint_speed, rays that do not meet in front and no working range). The detection
+//   lines write it as position_json (sinks.hpp).
 // Throws icv::InputError at construction when the encoder logs do not fit the chains.
 // `cameras` at their own resolution: they are scaled to each frame's.
 std::unique_ptr<Stage> make_localisation_stage(geometry::StereoCalibration cameras,
                                                LocalisationConfig config);
 
 // The same with an icv-learn-loc model: its blob-centre columns get the blob centres (scaled to the
-// model's training resolution), its encoder columns the readings; "x", "y", "z" are its targets in
-// metres (divided by the model's units per metre), in the model's frame ("frame": "model"), and
-// "source" where the position came from (localisation::Source: "triangulated", "clamped", "hybrid",
+// model's training resolution), its encoder columns the readings; the point is its targets in
+// metres (divided by the model's units per metre), in the model's frame (frame "model"), and
+// source where the position came from (localisation::Source: "triangulated", "clamped", "hybrid",
 // "learned").
 // Throws icv::InputError naming `what` when the model needs an input icv-run cannot give or
 // does not predict a 3D position.

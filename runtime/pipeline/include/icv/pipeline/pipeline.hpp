@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,14 +37,30 @@ struct EyeFrame {
   std::vector<Detection> detections;        // one a filter, in the order the filters were given
 };
 
+// One filter's 3D position from a localisation stage (localisation_stage.hpp), or why there is none.
+struct ObjectPosition {
+  std::optional<cv::Point3d> point;  // metres; absent: no position, and `reason` says why
+  std::string reason;
+  std::string frame;                 // "root" (the robot's root frame) or "model" (a learned model's)
+  std::string source;                // "triangulated", "clamped", "hybrid" or "learned"
+  std::optional<double> residual_m;  // triangulated: the distance between the two rays
+  std::optional<double> range_m;     // clamped: the distance from the eyes it was clamped to
+  std::optional<cv::Point2d> left_px, right_px;  // the blob centres it came from
+  std::optional<double> joint_speed_dps;         // the fastest joint's speed, when known
+};
+
 struct FrameData {
   std::int64_t index = 0;  // delivered frames (pairs) before this one
   double timestamp = 0.0;  // the first eye's
   std::vector<EyeFrame> eyes;
-  std::chrono::steady_clock::time_point arrival;    // when the input delivered it
-  std::vector<double> stage_ms;                     // by stage, as the pipeline measured them
-  nlohmann::json extra = nlohmann::json::object();  // results of later stages, written by the sinks
-  std::vector<std::any> prepared;                   // by sink: what its prepare() made
+  std::chrono::steady_clock::time_point arrival;  // when the input delivered it
+  std::vector<double> stage_ms;                   // by stage, as the pipeline measured them
+  // The localisation stage's result by filter name; absent when there is no such stage.
+  std::optional<std::map<std::string, ObjectPosition>> localisation;
+  // Results of stages that have no typed member above (a new stage's): written by the detection
+  // writer as they are. Sinks read the typed members, never this.
+  nlohmann::json extra = nlohmann::json::object();
+  std::vector<std::any> prepared;  // by sink: what its prepare() made
 };
 
 // The frames, one at a time. Skipped frames are reported, not fatal.

@@ -11,8 +11,13 @@
 namespace icv {
 
 // One JSON object a frame (docs/icv-run.md): frame index, timestamp, and for each filter and eye
-// its blobs and its run time, plus what later stages put in FrameData::extra.
+// its blobs and its run time, the localisation stage's positions ("localisation", by filter, as
+// position_json), plus what other stages put in FrameData::extra.
 nlohmann::json detections_json(const FrameData& frame, const std::vector<std::string>& filter_names);
+
+// {"x", "y", "z", "frame", "source", "residual_m" | "range_m", "left_px", "right_px",
+// "joint_speed_dps"} (the optional ones when known), or {"position": null, "reason": "..."}.
+nlohmann::json position_json(const ObjectPosition& position);
 
 // The frame's detections as YARP Bottle text, one list a filter:
 // ((name teabox) (left (cx cy w h area)) (right (cx cy w h area)) (stamp t)) ...
