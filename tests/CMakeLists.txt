@@ -33,6 +33,10 @@ icv_add_test_dir(json test_json unit cgpip icv_bench icv_localisation icv_sim ic
 icv_add_test_dir(base test_base unit icv_base)
 icv_add_test_dir(icimage test_icimage unit icv_runtime cgpip)
 icv_add_test_dir(pipeline test_pipeline unit icv_pipeline cgpip)
+# test_run_config compares build_pipeline's detection lines with icv-run's.
+if(TARGET test_pipeline)
+  add_dependencies(test_pipeline icv-run)
+endif()
 icv_add_test_dir(hardware test_hardware unit icv_hardware)
 icv_add_test_dir(yarp test_yarp unit icv_hardware icv_world)
 icv_add_test_dir(geometry test_geometry unit icv_geometry)

@@ -1,4 +1,4 @@
-add_library(icv_tool_common STATIC common/cli.cpp common/overlay.cpp)
+add_library(icv_tool_common STATIC common/overlay.cpp)
 target_include_directories(icv_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(icv_tool_common PUBLIC cgpip CLI11::CLI11 icv_fast_malloc)
 

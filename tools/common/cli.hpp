@@ -15,6 +15,7 @@
 #include "cgpip/dataset.hpp"
 #include "cgpip/json_reader.hpp"
 #include "cgpip/version.hpp"
+#include "icv/base/writable.hpp"
 
 namespace icv_tools {
 
@@ -61,9 +62,9 @@ inline int run_tool(const std::string& tool, CLI::App& app, int argc, char** arg
   }
 }
 
-// Fails early, before any work, when `file` could not be written later.
-void require_writable_file(const std::string& file, const std::string& flag);
-// Fails early when `dir` is not a writable folder (creates it when its parent exists).
-void require_writable_dir(const std::string& dir, const std::string& flag);
+// Fail early, before any work, when an output could not be written later (icv/base/writable.hpp);
+// the tools pass the flag's name.
+using icv::require_writable_dir;
+using icv::require_writable_file;
 
 }  // namespace icv_tools
