@@ -8,22 +8,15 @@
 namespace icv {
 namespace y = hw::yarp;
 
-std::optional<GazeCommand> gaze_command(const nlohmann::json& line, double depth_m) {
-  const auto t = line.find("target");
-  if (t == line.end() || !t->is_object()) return std::nullopt;
-  const bool tracking = t->value("source", std::string()) == "object";
-  if (!t->value("new", false) && !tracking) return std::nullopt;
-  const auto point = t->find("point");
-  if (point != t->end() && point->is_array() && point->size() == 3) {
-    return GazeCommand{
-        GazeCommand::Kind::xd,
-        y::gaze_xd_bottle((*point)[0].get<double>(), (*point)[1].get<double>(), (*point)[2].get<double>())};
+std::optional<GazeCommand> gaze_command(const GazeTarget& target, double depth_m) {
+  const bool tracking = target.source == GazeTarget::Source::object;
+  if (!target.fresh && !tracking) return std::nullopt;
+  if (target.point) {
+    const cv::Point3d& p = *target.point;
+    return GazeCommand{GazeCommand::Kind::xd, y::gaze_xd_bottle(p.x, p.y, p.z)};
   }
-  const auto pixel = t->find("pixel");
-  if (pixel == t->end() || !pixel->is_array() || pixel->size() != 2) return std::nullopt;
   return GazeCommand{GazeCommand::Kind::mono,
-                     y::gaze_mono_bottle(t->value("eye", std::string("left")), (*pixel)[0].get<double>(),
-                                         (*pixel)[1].get<double>(), depth_m)};
+                     y::gaze_mono_bottle(target.eye, target.pixel.x, target.pixel.y, depth_m)};
 }
 
 std::pair<std::string, std::string> gaze_port_names(const std::string& base) {
@@ -32,7 +25,7 @@ std::pair<std::string, std::string> gaze_port_names(const std::string& base) {
   return {b + "/xd:o", b + "/mono:o"};
 }
 
-std::function<void(const nlohmann::json&)> make_gaze_publisher(const GazePortOptions& options) {
+GazePublisher make_gaze_publisher(const GazePortOptions& options) {
   const std::string what = "--gaze-port yarp:" + options.base;
   if (options.yarp_version != 3 && options.yarp_version != 4)
     throw icv::InputError(what + ": YARP version " + std::to_string(options.yarp_version) + " (3 or 4)");
@@ -58,11 +51,11 @@ std::function<void(const nlohmann::json&)> make_gaze_publisher(const GazePortOpt
     throw icv::InputError(what + ": " + e.what());
   }
   if (options.log) options.log(what + ": 3D targets on " + xd_name + ", pixel targets on " + mono_name);
-  return [ports](const nlohmann::json& line) {
-    const auto command = gaze_command(line, ports->depth_m);
+  return [ports](const GazeTarget& target, std::int64_t frame, double time) {
+    const auto command = gaze_command(target, ports->depth_m);
     if (!command) return;
     // Stamped with the frame, as the detections are; write() never waits for readers.
-    const y::Envelope stamp{line.value("frame", std::int64_t{0}), line.value("time", 0.0)};
+    const y::Envelope stamp{frame, time};
     (command->kind == GazeCommand::Kind::xd ? ports->xd : ports->mono)
         ->write(command->bottle, stamp, ports->tags);
   };

@@ -51,9 +51,12 @@ class GazeSink final : public Sink {
   void write(const FrameData& frame, const std::any& prepared) override {
     const Maps& maps = std::any_cast<const Maps&>(prepared);
     nlohmann::json line = {{"time", frame.timestamp}, {"frame", frame.index}};
-    line["target"] = choose(frame, maps, line);
+    std::string reason;
+    const std::optional<GazeTarget> target = choose(frame, maps, reason);
+    line["target"] = target ? gaze_target_json(*target) : nlohmann::json(nullptr);
+    if (!reason.empty()) line["reason"] = reason;
     if (writer_) writer_->write_line(line.dump());
-    if (config_.publish && !line["target"].is_null()) config_.publish(line);
+    if (config_.publish && target) config_.publish(*target, frame.index, frame.timestamp);
   }
 
  private:
@@ -72,28 +75,25 @@ class GazeSink final : public Sink {
     }
   }
 
-  nlohmann::json choose(const FrameData& frame, const Maps& maps, nlohmann::json& line) {
+  // The target, or nullopt and the reason there is none.
+  std::optional<GazeTarget> choose(const FrameData& frame, const Maps& maps, std::string& reason) {
     if (maps.saliency.empty()) {
-      line["reason"] = "no image";
-      return nullptr;
+      reason = "no image";
+      return std::nullopt;
     }
     if (track_index_) {
       const auto& dets = frame.eyes[0].detections;
       if (*track_index_ < dets.size() && !dets[*track_index_].blobs.empty()) {
-        const cv::Point2d c = dets[*track_index_].blobs.front().centroid;
-        nlohmann::json target = {{"source", "object"},
-                                 {"name", config_.track},
-                                 {"eye", frame.eyes[0].eye},
-                                 {"pixel", {c.x, c.y}},
-                                 {"point", nullptr}};
+        GazeTarget target;
+        target.source = GazeTarget::Source::object;
+        target.name = config_.track;
+        target.eye = frame.eyes[0].eye;
+        target.pixel = dets[*track_index_].blobs.front().centroid;
         if (frame.localisation) {
           const auto it = frame.localisation->find(config_.track);
-          if (it != frame.localisation->end() && it->second.point) {
-            const cv::Point3d& p = *it->second.point;
-            target["point"] = {p.x, p.y, p.z};
-          }
+          if (it != frame.localisation->end()) target.point = it->second.point;
         }
-        target["new"] = !tracking_;
+        target.fresh = !tracking_;
         tracking_ = true;
         current_.reset();
         return target;
@@ -102,23 +102,25 @@ class GazeSink final : public Sink {
     tracking_ = false;
     // Hold the current saliency target for the dwell time, then let attention move on.
     if (current_ && frame.timestamp - current_->time_s < config_.dwell_s)
-      return target_json(*current_, false);
+      return saliency_target(*current_, false);
     const std::optional<saliency::ViewPose> pose = config_.pose ? config_.pose(frame) : std::nullopt;
     auto winner = attention_.next_winner(maps.saliency, maps.image_size, frame.timestamp, pose);
     if (!winner) {
       current_.reset();
-      line["reason"] = "nothing salient above the floor";
-      return nullptr;
+      reason = "nothing salient above the floor";
+      return std::nullopt;
     }
     current_ = *winner;
-    return target_json(*current_, true);
+    return saliency_target(*current_, true);
   }
 
-  nlohmann::json target_json(const saliency::Winner& w, bool fresh) const {
-    nlohmann::json point = nullptr;
-    if (w.point) point = {w.point->x(), w.point->y(), w.point->z()};
-    return {{"source", "saliency"},   {"eye", "left"},  {"pixel", {w.pixel.x, w.pixel.y}},
-            {"saliency", w.saliency}, {"point", point}, {"new", fresh}};
+  static GazeTarget saliency_target(const saliency::Winner& w, bool fresh) {
+    GazeTarget target;
+    target.pixel = w.pixel;
+    target.saliency = w.saliency;
+    if (w.point) target.point = cv::Point3d(w.point->x(), w.point->y(), w.point->z());
+    target.fresh = fresh;
+    return target;
   }
 
   GazeConfig config_;
@@ -131,6 +133,19 @@ class GazeSink final : public Sink {
 };
 
 }  // namespace
+
+nlohmann::json gaze_target_json(const GazeTarget& target) {
+  const bool object = target.source == GazeTarget::Source::object;
+  nlohmann::json out = {{"source", object ? "object" : "saliency"},
+                        {"eye", target.eye},
+                        {"pixel", {target.pixel.x, target.pixel.y}},
+                        {"point", nullptr},
+                        {"new", target.fresh}};
+  if (object) out["name"] = target.name;
+  if (!object) out["saliency"] = target.saliency;
+  if (target.point) out["point"] = {target.point->x, target.point->y, target.point->z};
+  return out;
+}
 
 std::unique_ptr<Sink> make_gaze_sink(GazeConfig config) {
   return std::make_unique<GazeSink>(std::move(config));

@@ -11,7 +11,7 @@
 
 #include <functional>
 #include <icv/hw/yarp/bottle.hpp>
-#include <nlohmann/json.hpp>
+#include <icv/pipeline/gaze_sink.hpp>
 #include <optional>
 #include <string>
 
@@ -30,14 +30,14 @@ struct GazeCommand {
   hw::yarp::Bottle bottle;
 };
 
-// What a gaze line (make_gaze_sink's) sends, or nullopt when it sends nothing.
-std::optional<GazeCommand> gaze_command(const nlohmann::json& line, double depth_m);
+// What a target of make_gaze_sink's sends, or nullopt when it sends nothing.
+std::optional<GazeCommand> gaze_command(const GazeTarget& target, double depth_m);
 
 // The two port names for a base.
 std::pair<std::string, std::string> gaze_port_names(const std::string& base);
 
-// Opens and registers both ports; the function writes each line's command (GazeConfig::publish).
+// Opens and registers both ports; the function writes each target's command (GazeConfig::publish).
 // Throws icv::InputError naming --gaze-port when a port cannot be registered.
-std::function<void(const nlohmann::json&)> make_gaze_publisher(const GazePortOptions& options);
+GazePublisher make_gaze_publisher(const GazePortOptions& options);
 
 }  // namespace icv

@@ -24,6 +24,24 @@
 
 namespace icv {
 
+// One frame's fixation target.
+struct GazeTarget {
+  enum class Source { saliency, object } source = Source::saliency;
+  std::string name;  // object: the tracked filter's
+  std::string eye = "left";
+  cv::Point2d pixel;
+  float saliency = 0.0f;             // saliency: the map's value at the winner
+  std::optional<cv::Point3d> point;  // metres (the localiser's frame, or the root frame), when known
+  bool fresh = false;                // not the target held or tracked at the frame before
+};
+
+// {"source": "saliency"|"object", "name" (object), "eye", "pixel": [u, v], "saliency" (saliency),
+// "point": [x, y, z] or null, "new": fresh}.
+nlohmann::json gaze_target_json(const GazeTarget& target);
+
+// Told every frame's target (when there is one) with the frame's index and timestamp.
+using GazePublisher = std::function<void(const GazeTarget& target, std::int64_t frame, double time)>;
+
 struct GazeConfig {
   std::string file;  // JSON lines ("-": stdout; "": none)
   std::vector<std::string> filter_names;
@@ -36,13 +54,12 @@ struct GazeConfig {
   // The left camera's pose at a frame (root frame), for inhibition in the robot's frame; may be
   // empty, or return nullopt (no encoder reading near the frame).
   std::function<std::optional<saliency::ViewPose>(const FrameData&)> pose;
-  // Called with every target line (e.g. a YARP port in the gaze controller's format).
-  std::function<void(const nlohmann::json&)> publish;
+  // Called with every target (e.g. a YARP port in the gaze controller's format).
+  GazePublisher publish;
 };
 
-// One line a frame: {"time", "frame", "target": {"source": "saliency"|"object", "name" (object),
-// "eye": "left", "pixel": [u, v], "saliency" (saliency), "point": [x, y, z] or null, "new": bool}}
-// or {"time", "frame", "target": null, "reason": "..."}. Throws std::invalid_argument for options
+// One line a frame: {"time", "frame", "target": gaze_target_json(...)} or {"time", "frame",
+// "target": null, "reason": "..."}. Throws std::invalid_argument for options
 // out of range, icv::InputError for a `track` name that is not a filter.
 std::unique_ptr<Sink> make_gaze_sink(GazeConfig config);
 
