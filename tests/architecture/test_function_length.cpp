@@ -67,23 +67,6 @@ bool explains_its_length(const std::vector<std::string>& lines, const icv_test::
   return false;
 }
 
-struct Allowed {
-  const char* file;
-  const char* signature_contains;
-  const char* why;
-};
-
-// Functions another step of issue 18 is splitting (remove the entry with that step).
-const Allowed kAllowed[] = {
-    {"runtime/pipeline/src/pipeline.cpp", "Pipeline::run", "split by issue 18's pipeline step"},
-};
-
-bool allowed(const fs::path& file, const icv_test::FunctionBody& f) {
-  for (const auto& a : kAllowed)
-    if (file == a.file && f.name.find(a.signature_contains) != std::string::npos) return true;
-  return false;
-}
-
 // file:line, length and signature of every function of `files` over its limit.
 std::vector<std::string> too_long(const std::vector<fs::path>& files, bool tools) {
   std::vector<std::string> found;
@@ -94,7 +77,7 @@ std::vector<std::string> too_long(const std::vector<fs::path>& files, bool tools
     for (const auto& f : icv_test::function_bodies(text)) {
       const int limit = tools ? kToolLimit : kLibraryLimit;
       if (f.lines() <= limit) continue;
-      if (!tools && (explains_its_length(lines, f) || allowed(file, f))) continue;
+      if (!tools && (explains_its_length(lines, f))) continue;
       found.push_back(file.string() + ":" + std::to_string(f.first_line) + ": " + std::to_string(f.lines()) +
                       " lines (limit " + std::to_string(limit) + "): " + f.name.substr(0, 100));
     }
