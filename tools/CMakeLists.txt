@@ -1,4 +1,4 @@
-add_library(icv_tool_common STATIC common/cli.cpp common/overlay.cpp)
+add_library(icv_tool_common STATIC common/cli.cpp)
 target_include_directories(icv_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(icv_tool_common PUBLIC cgpip CLI11::CLI11 icv_fast_malloc)
 
@@ -16,6 +16,8 @@ icv_add_tool(icv-run icv_run.cpp icv_pipeline)
 icv_add_tool(icv-learn-loc icv_learn_loc.cpp icv_localisation)
 icv_add_tool(icv-saliency icv_saliency.cpp icv_saliency)
 icv_add_tool(icv-sim icv_sim.cpp icv_sim)
+# icv-make-demo: renders the demo data set; run: build/bin/icv-make-demo --out build/demo-data [--seed N]
+icv_add_tool(icv-make-demo icv_make_demo.cpp icv_demo)
 icv_add_tool(icv-stereo icv_stereo.cpp icv_stereo)
 icv_add_tool(icv-autolearn icv_autolearn.cpp icv_autolearn icv_pipeline icv_codegen icv_hardware icv_geometry TBB::tbb)
 

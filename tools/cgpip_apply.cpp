@@ -6,8 +6,8 @@
 #include <set>
 
 #include "cgpip/evaluate.hpp"
+#include "cgpip/overlay.hpp"
 #include "common/cli.hpp"
-#include "common/overlay.hpp"
 
 namespace fs = std::filesystem;
 
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
     for (const auto& image : images) {
       const cv::Mat bgr = cgpip::read_image(image);
       Result r{image, cgpip::apply_filter(genome, bgr), {}};
-      if (overlay) r.overlay = icv_tools::red_overlay(bgr, r.mask);
+      if (overlay) r.overlay = cgpip::red_overlay(bgr, r.mask);
       results.push_back(std::move(r));
     }
     icv_tools::require_writable_dir(out_dir, "--out");

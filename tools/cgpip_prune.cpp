@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
                               {"created", cgpip::utc_timestamp()},
                               {"mode", tolerance < 0 ? "identical masks" : "tolerance"},
                               {"tolerance", tolerance < 0 ? 0.0 : tolerance},
-                              {"training", flags.describe(images)},
+                              {"training", flags.record(images).to_json()},
                               {"nodes_before", genome.genome.nodes.size()},
                               {"members", genome.members()},
                               {"active_nodes_before", result.active_before},

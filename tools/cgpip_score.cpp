@@ -6,8 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cgpip/evaluate.hpp"
+#include "cgpip/overlay.hpp"
 #include "common/cli.hpp"
-#include "common/overlay.hpp"
 
 namespace fs = std::filesystem;
 
@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
                            {"tn", c.tn},
                            {"fn", c.fn}});
       if (!overlay_dir.empty()) {
-        const cv::Mat overlay = icv_tools::red_overlay(li.image, mask);
+        const cv::Mat overlay = cgpip::red_overlay(li.image, mask);
         cgpip::write_image_atomically(
             fs::path(overlay_dir) / (fs::path(li.name).stem().string() + "_overlay.png"), overlay);
       }

@@ -9,19 +9,16 @@
 #include <csignal>
 #include <filesystem>
 #include <icv/autolearn/autolearn.hpp>
-#include <icv/codegen/emit.hpp>
+#include <icv/autolearn/results.hpp>
 #include <icv/geometry/calibration.hpp>
 #include <icv/geometry/stereo.hpp>
 #include <icv/hw/encoders.hpp>
 #include <icv/hw/source.hpp>
 #include <icv/pipeline/gaze_sink.hpp>
-#include <icv/saliency/maps.hpp>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/cli.hpp"
-#include "common/overlay.hpp"
 #include "icv/base/interrupt.hpp"
 
 namespace {
@@ -41,8 +38,7 @@ struct Flags {
   bool json = false, quiet = false;
 };
 
-void add_flags(CLI::App& app, Flags& f) {
-  auto& o = f.options;
+void add_input_flags(CLI::App& app, Flags& f) {
   app.add_option("--left", f.left, "The left eye: dir:PATH, video:PATH, datadumper:PATH, camera:N, URL")
       ->required();
   app.add_option("--right", f.right, "The right eye (same kinds)")->required();
@@ -57,6 +53,10 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--pair", f.pair_mode, "Pairing of the two streams: timestamp or index")
       ->check(CLI::IsMember({"timestamp", "index"}))
       ->capture_default_str();
+}
+
+void add_evolution_flags(CLI::App& app, Flags& f) {
+  auto& o = f.options;
   app.add_option("--objects", o.objects, "Detectors to learn")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
@@ -75,6 +75,11 @@ void add_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option("--augment", o.augment.copies, "Photometrically augmented copies of each training image")
       ->check(CLI::Range(0, 64));
+}
+
+// How an object is found and segmented at a fixation, and which detectors are kept.
+void add_segmentation_flags(CLI::App& app, Flags& f) {
+  auto& o = f.options;
   app.add_option("--segmentation", o.segmentation,
                  "How the object at a fixation is segmented: auto (the dense region when it agrees across "
                  "the eyes and views, else the stereo-feature cluster), features, dense")
@@ -105,6 +110,10 @@ void add_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option("--centre-prior", o.centre_prior, "Weight of a centre prior on the saliency (0..1)")
       ->check(CLI::Range(0.0, 1.0));
+}
+
+// The pose, and the output.
+void add_pose_flags(CLI::App& app, Flags& f) {
   app.add_option("--encoders", f.encoders,
                  "datadumper:HEAD[,datadumper:TORSO]: the pose, so that attention works in the root frame");
   app.add_option("--calibration", f.calibration, "The cameras (icubEyes.ini), with --encoders");
@@ -191,24 +200,6 @@ cv::Mat bgr(const cv::Mat& image) {
   return out;
 }
 
-// The attention picture: every fixation numbered, green when it gave a detector, red when not,
-// with the rough rectangle of each segmentation.
-cv::Mat attention_picture(const cv::Mat& left, const icv::autolearn::Report& report) {
-  cv::Mat out = left.clone();
-  for (const auto& a : report.attempts) {
-    const cv::Scalar colour = a.learned ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 0, 230);
-    if (a.segment.ok) cv::rectangle(out, a.segment.rough, colour, 1);
-    const cv::Point p(static_cast<int>(a.fixation.pixel.x), static_cast<int>(a.fixation.pixel.y));
-    cv::drawMarker(out, p, colour, cv::MARKER_CROSS, 12, 2);
-    cv::putText(out, std::to_string(a.index), p + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour,
-                1);
-  }
-  return out;
-}
-
-Json pixel_json(const cv::Point2d& p) { return {p.x, p.y}; }
-Json rect_json(const cv::Rect& r) { return {r.x, r.y, r.width, r.height}; }
-
 int run(const Flags& f) {
   if (fs::exists(f.out) && !(fs::is_directory(f.out) && fs::is_empty(f.out)))
     throw cgpip::InputError("--out '" + f.out + "': exists and is not an empty folder");
@@ -232,7 +223,6 @@ int run(const Flags& f) {
     views.push_back({bgr(pair.left.image), bgr(pair.right.image), pair.left.timestamp,
                      view_pose(encoders, cameras, pair)});
   }
-  const icv::autolearn::View& view = views.front();
   icv::install_stop_handler({SIGINT});
   const auto progress = [&](const std::string& line) {
     if (!f.quiet) std::cerr << "icv-autolearn: " << line << "\n";
@@ -240,114 +230,9 @@ int run(const Flags& f) {
   const icv::autolearn::Report report =
       icv::autolearn::learn(views, options, progress, &icv::stop_requested());
 
-  // Everything goes to a temporary folder beside --out, renamed when complete.
-  const fs::path tmp =
-      out.parent_path() / ("." + out.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
-    cv::imwrite((tmp / "saliency.png").string(),
-                icv::saliency::to_8bit(icv::saliency::resize_map(report.saliency, view.left.size())));
-    cv::imwrite((tmp / "attention.png").string(), attention_picture(view.left, report));
-    Json objects = Json::array();
-    for (const auto& object : report.objects) {
-      const fs::path dir = tmp / object.name;
-      fs::create_directories(dir / "train");
-      Json train = Json::array();
-      for (std::size_t i = 0; i < object.training.size(); ++i) {
-        // left.png, right.png for the first view, then view1-left.png ...
-        const std::size_t v = i / 2;
-        const std::string eye = (v == 0 ? std::string() : "view" + std::to_string(object.views[v]) + "-") +
-                                (i % 2 == 0 ? "left" : "right");
-        cv::imwrite((dir / "train" / (eye + ".png")).string(), object.training[i].image);
-        cv::imwrite((dir / "train" / (eye + "-mask.png")).string(), object.training[i].mask);
-        train.push_back({{"image", "train/" + eye + ".png"}, {"mask", "train/" + eye + "-mask.png"}});
-      }
-      const Json manifest = {
-          {"format", "cgpip-dataset"}, {"version", 1}, {"name", object.name}, {"train", train}};
-      cgpip::write_file_atomically(dir / "manifest.json", manifest.dump(2) + "\n");
-      const auto& attempt = report.attempts[static_cast<std::size_t>(object.attempt - 1)];
-      Json extra = {
-          {"training",
-           {{"manifest", "manifest.json"}, {"source", "icv-autolearn rough segmentation at a fixation"}}},
-          {"autolearn",
-           {{"fixation", pixel_json(attempt.fixation.pixel)},
-            {"object_box", rect_json(attempt.segment.object)},
-            {"rough_box", rect_json(attempt.segment.rough)},
-            {"disparity", attempt.segment.disparity},
-            {"segmentation", attempt.segmentation},
-            {"matches", attempt.segment.cluster.size()}}},
-          {"generator", {{"tool", "icv-autolearn"}, {"version", cgpip::kVersion}}},
-          {"created", cgpip::utc_timestamp()}};
-      cgpip::GenomeInfo info;
-      info.max_side = options.max_side;
-      info.fitness = object.evaluation.fitness;
-      info.mcc = object.evaluation.mcc;
-      info.seed = options.evolve.seed;
-      info.evaluations = object.stats.evaluations;
-      info.extra = &extra;
-      const Json genome = cgpip::genome_to_json(object.genome, info);
-      cgpip::write_file_atomically(dir / "genome.json", genome.dump(2) + "\n");
-      const cgpip::LoadedGenome loaded = cgpip::genome_from_json(genome, object.name);
-      std::string class_name = "Object" + object.name.substr(object.name.size() - 2);
-      const auto code =
-          icv::codegen::emit_cpp(loaded, genome, class_name, object.name + "/genome.json", false);
-      cgpip::write_file_atomically(dir / (class_name + ".hpp"), code.header);
-      cgpip::write_file_atomically(dir / (class_name + ".cpp"), code.source);
-      const cv::Mat mask = cgpip::apply_filter(loaded, view.left);
-      cv::Mat overlay = icv_tools::red_overlay(view.left, mask);
-      cv::rectangle(overlay, attempt.segment.rough, cv::Scalar(0, 220, 0), 1);
-      cv::imwrite((dir / "overlay.png").string(), overlay);
-      objects.push_back({{"name", object.name},
-                         {"attempt", object.attempt},
-                         {"genome", object.name + "/genome.json"},
-                         {"cpp", object.name + "/" + class_name + ".cpp"},
-                         {"training_mcc", object.evaluation.mcc},
-                         {"segmentation", attempt.segmentation},
-                         {"views", object.views},
-                         {"active_nodes", object.evaluation.active_nodes},
-                         {"evaluations", object.stats.evaluations},
-                         {"seconds", object.stats.wall_seconds},
-                         {"stop", cgpip::to_string(object.stop)},
-                         {"fixation", pixel_json(attempt.fixation.pixel)},
-                         {"object_box", rect_json(attempt.segment.object)}});
-    }
-    Json attempts = Json::array();
-    for (const auto& a : report.attempts) {
-      Json j = {{"index", a.index},
-                {"fixation", pixel_json(a.fixation.pixel)},
-                {"saliency", a.fixation.saliency},
-                {"learned", a.learned},
-                {"features", {a.segment.left_features, a.segment.right_features}},
-                {"matches", a.segment.matches},
-                {"clusters", a.segment.clusters},
-                {"segmentation", a.segmentation},
-                {"tried", a.tried}};
-      if (a.fixation.point)
-        j["point"] = {a.fixation.point->x(), a.fixation.point->y(), a.fixation.point->z()};
-      if (a.segment.ok) j["object_box"] = rect_json(a.segment.object);
-      if (!a.learned) j["reason"] = a.reason;
-      attempts.push_back(std::move(j));
-    }
-    const Json summary = {{"tool", std::string("icv-autolearn ") + cgpip::kVersion},
-                          {"left", f.left},
-                          {"right", f.right},
-                          {"frames", f.frames},
-                          {"objects_asked", options.objects},
-                          {"objects", objects},
-                          {"attempts", attempts},
-                          {"stopped", report.stopped},
-                          {"seed", options.evolve.seed},
-                          {"written", cgpip::utc_timestamp()}};
-    cgpip::write_file_atomically(tmp / "summary.json", summary.dump(2) + "\n");
-    if (fs::exists(out)) fs::remove(out);  // an empty folder, checked above
-    fs::rename(tmp, out);
-    if (f.json) std::cout << summary.dump(2) << "\n";
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(tmp, ignored);
-    throw;
-  }
+  const Json summary =
+      icv::autolearn::write_results(out, report, views, options, {f.left, f.right, f.frames});
+  if (f.json) std::cout << summary.dump(2) << "\n";
   if (!f.quiet) std::cerr << "icv-autolearn: " << report.stopped << "; results in " << f.out << "\n";
   return icv::stop_requested().load() ? icv_tools::kExitFailure : icv_tools::kExitOk;
 }
@@ -359,6 +244,11 @@ int main(int argc, char** argv) {
       "Learn one detector per object of a scene, without a human mask: saliency, segmentation at the "
       "fixation (stereo features, colour regions, grabCut on disparity), CGP-IP."};
   Flags flags;
-  add_flags(app, flags);
-  return icv_tools::run_tool("icv-autolearn", app, argc, argv, [&] { return run(flags); });
+  add_input_flags(app, flags);
+  add_evolution_flags(app, flags);
+  add_segmentation_flags(app, flags);
+  add_pose_flags(app, flags);
+  return icv_tools::run_tool(
+      "icv-autolearn", app, argc, argv, [&] { return run(flags); },
+      icv_tools::FlagNames{{"min_training_mcc", "--min-mcc"}});
 }

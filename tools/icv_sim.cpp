@@ -54,8 +54,8 @@ std::vector<double> numbers(const std::string& text, const std::string& flag, st
 // The scene of the flags: a file or a random one, then the flags that override it.
 sim::Scene build_scene(const Flags& f) {
   if (!f.scene.empty() && f.objects != 0) throw cgpip::InputError("--scene and --objects: give one of them");
-  sim::Scene s =
-      f.scene.empty() ? sim::random_scene(f.objects == 0 ? 4 : f.objects, f.seed) : sim::read_scene(f.scene);
+  sim::Scene s = f.scene.empty() ? sim::random_scene(f.objects == 0 ? 4 : f.objects, f.seed)
+                                 : sim::read_scene(f.scene, "--scene");
   if (f.head_version != 0) s.head_version = f.head_version == 1 ? geo::HeadVersion::v1 : geo::HeadVersion::v2;
   if (!f.calibration.empty()) s.cameras = geo::read_icub_eyes_ini(f.calibration);
   if (!f.image_size.empty()) {

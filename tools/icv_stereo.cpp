@@ -71,6 +71,187 @@ cv::Mat segment_overlay(const cv::Mat& left, const st::SegmentResult& r, cv::Poi
   return out;
 }
 
+struct Flags {
+  std::string left_file, right_file, out, gt_file, segment_at, mask_out, overlay_out;
+  bool wls = false, json_out = false, nonocc = false;
+  double threshold = 2.0, gt_scale = 1.0;
+  int reference_width = st::kReferenceWidth;
+  st::SegmentOptions seg;
+};
+
+void add_disparity_flags(CLI::App& app, Flags& f) {
+  app.add_option("left", f.left_file, "Left image")->required();
+  app.add_option("right", f.right_file, "Right image")->required();
+  app.add_option("--out", f.out,
+                 "Write the disparity: .png (16-bit, disparity*256, 0 = none) or .pfm (inf = none)");
+  app.add_flag("--wls", f.wls, "Filter the disparity with ximgproc's WLS filter (left-right confidence)");
+  app.add_option("--reference-width", f.reference_width,
+                 "Width the iCub SGBM defaults are scaled from (0: use them unscaled)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+}
+
+void add_truth_flags(CLI::App& app, Flags& f) {
+  app.add_option("--gt", f.gt_file,
+                 "Ground-truth disparity: .pfm (inf = unknown) or .png (value/--gt-scale, 0 = unknown)");
+  app.add_option("--gt-scale", f.gt_scale, "PNG ground truth: stored value per pixel of disparity")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--threshold", f.threshold, "bad-N threshold, pixels")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--nonocc", f.nonocc,
+               "Also report non-occluded pixels (occlusion derived from the ground truth)");
+}
+
+void add_segment_flags(CLI::App& app, Flags& f) {
+  app.add_option("--segment", f.segment_at, "Segment the object at this fixation point X,Y (left image)");
+  app.add_option("--mask", f.mask_out,
+                 "With --segment: write the training mask (255 object, 128 don't care, 0 background)");
+  app.add_option("--overlay", f.overlay_out,
+                 "With --segment: write the left image with the cluster, hull and rough rectangle");
+  app.add_option("--margin", f.seg.margin, "With --segment: margin of the rough mask, pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
+  app.add_flag("--json", f.json_out, "Print the results as one JSON object");
+}
+
+// The checked inputs: the pair, the ground truth (empty without --gt) and the fixation.
+struct Inputs {
+  cv::Mat left, right;
+  cv::Mat1f truth;
+  cv::Point fixation;
+};
+
+Inputs read_inputs(const Flags& f) {
+  if ((!f.mask_out.empty() || !f.overlay_out.empty()) && f.segment_at.empty()) {
+    throw cgpip::InputError("--mask and --overlay need --segment X,Y");
+  }
+  if (f.out.empty() && f.gt_file.empty() && f.segment_at.empty()) {
+    throw cgpip::InputError("nothing to do: give --out, --gt or --segment");
+  }
+  if (!f.out.empty()) {
+    const std::string ext = fs::path(f.out).extension().string();
+    if (ext != ".png" && ext != ".pfm")
+      throw cgpip::InputError("--out '" + f.out + "': must end in .png or .pfm");
+    icv_tools::require_writable_file(f.out, "--out");
+  }
+  if (!f.mask_out.empty()) icv_tools::require_writable_file(f.mask_out, "--mask");
+  if (!f.overlay_out.empty()) icv_tools::require_writable_file(f.overlay_out, "--overlay");
+  Inputs in{cgpip::read_image(f.left_file), cgpip::read_image(f.right_file), {}, {}};
+  const cv::Mat& left = in.left;
+  if (left.size() != in.right.size()) {
+    throw cgpip::InputError("'" + f.right_file + "': " + std::to_string(in.right.cols) + "x" +
+                            std::to_string(in.right.rows) + " but the left image '" + f.left_file + "' is " +
+                            std::to_string(left.cols) + "x" + std::to_string(left.rows) +
+                            "; a stereo pair must be one size");
+  }
+  if (!f.gt_file.empty()) {
+    in.truth = st::read_ground_truth(f.gt_file, f.gt_scale);
+    if (in.truth.size() != left.size()) {
+      throw cgpip::InputError("--gt '" + f.gt_file + "': " + std::to_string(in.truth.cols) + "x" +
+                              std::to_string(in.truth.rows) + " but the images are " +
+                              std::to_string(left.cols) + "x" + std::to_string(left.rows));
+    }
+  }
+  if (!f.segment_at.empty()) in.fixation = parse_point(f.segment_at, "--segment");
+  return in;
+}
+
+cv::Mat1f disparity_of(const Flags& f, const Inputs& in, json& report) {
+  st::DisparityOptions options;
+  options.reference_width = f.reference_width;
+  options.wls = f.wls;
+  const auto start = std::chrono::steady_clock::now();
+  cv::Mat1f disparity = st::compute_disparity(in.left, in.right, options);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double dens = st::density(disparity);
+  const auto p = st::effective_params(options, in.left.cols);
+  report["sgbm"] = to_json(p);
+  report["wls"] = f.wls;
+  report["seconds"] = seconds;
+  report["density_percent"] = 100.0 * dens;
+  if (!f.json_out) {
+    std::cout << "disparity: " << in.left.cols << "x" << in.left.rows << ", SGBM " << p.num_disparities
+              << " disparities, block " << p.block_size << (f.wls ? ", WLS" : "") << ", " << std::fixed
+              << std::setprecision(3) << seconds << " s, density " << std::setprecision(1) << 100.0 * dens
+              << "%\n";
+  }
+  return disparity;
+}
+
+void report_errors(const Flags& f, const cv::Mat1f& disparity, const cv::Mat1f& truth, json& report) {
+  const st::DisparityErrors e =
+      st::evaluate(disparity, truth, f.threshold, f.nonocc ? st::nonoccluded_from_truth(truth) : cv::Mat1b());
+  json m{{"threshold", f.threshold}, {"all", to_json(e.all)}};
+  if (e.nonoccluded) m["nonoccluded"] = to_json(*e.nonoccluded);
+  report["errors"] = m;
+  if (!f.json_out) {
+    print_stats("all", e.all, f.threshold);
+    if (e.nonoccluded) print_stats("non-occluded", *e.nonoccluded, f.threshold);
+  }
+}
+
+json to_json(const st::SegmentResult& segment, cv::Point fixation) {
+  json s{{"fixation", {fixation.x, fixation.y}},
+         {"ok", segment.ok},
+         {"failure", st::to_string(segment.failure)},
+         {"left_features", segment.left_features},
+         {"right_features", segment.right_features},
+         {"matches", segment.matches},
+         {"clusters", segment.clusters}};
+  if (!segment.ok) s["reason"] = segment.reason;
+  if (!segment.cluster.empty()) {
+    s["object"] = rect_json(segment.object);
+    s["rough"] = rect_json(segment.rough);
+    s["cluster_matches"] = segment.cluster.size();
+    s["disparity"] = segment.disparity;
+    s["fixation_inside"] = segment.fixation_inside;
+  }
+  return s;
+}
+
+st::SegmentResult segment_of(const Flags& f, const Inputs& in, json& report) {
+  st::SegmentResult segment = st::segment_at(in.left, in.right, in.fixation, f.seg);
+  report["segment"] = to_json(segment, in.fixation);
+  if (f.json_out) return segment;
+  if (segment.ok) {
+    const cv::Rect& o = segment.object;
+    std::cout << "segment: " << segment.cluster.size() << " matches at disparity " << std::fixed
+              << std::setprecision(1) << segment.disparity << " px, object " << o.width << "x" << o.height
+              << "+" << o.x << "+" << o.y << ", rough " << segment.rough.width << "x" << segment.rough.height
+              << "+" << segment.rough.x << "+" << segment.rough.y << "\n";
+  } else {
+    std::cout << "segment: none: " << segment.reason << "\n";
+  }
+  return segment;
+}
+
+int run(const Flags& f) {
+  const Inputs in = read_inputs(f);
+  json report{
+      {"left", f.left_file}, {"right", f.right_file}, {"width", in.left.cols}, {"height", in.left.rows}};
+  cv::Mat1f disparity;
+  if (!f.out.empty() || !f.gt_file.empty()) disparity = disparity_of(f, in, report);
+  if (!in.truth.empty()) report_errors(f, disparity, in.truth, report);
+  st::SegmentResult segment;
+  if (!f.segment_at.empty()) segment = segment_of(f, in, report);
+  // Everything computed: now write.
+  if (!f.out.empty()) {
+    if (fs::path(f.out).extension() == ".pfm") {
+      st::write_pfm(f.out, disparity);
+    } else {
+      st::write_disparity_png16(f.out, disparity);
+    }
+  }
+  if (!f.overlay_out.empty())
+    cgpip::write_image_atomically(f.overlay_out, segment_overlay(in.left, segment, in.fixation));
+  if (!f.mask_out.empty() && segment.ok) cgpip::write_image_atomically(f.mask_out, segment.training_mask);
+  if (f.json_out) std::cout << report.dump(2) << "\n";
+  // A failed segmentation wrote no mask: say so by the exit status.
+  return (!f.segment_at.empty() && !segment.ok) ? icv_tools::kExitFailure : icv_tools::kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -78,153 +259,9 @@ int main(int argc, char** argv) {
       "Disparity of a rectified stereo pair (OpenCV SGBM with the iCub defaults, scaled to the image width; "
       "optionally WLS-filtered), its errors against a ground truth, and the rough object segmentation "
       "at a fixation point. See docs/stereo.md."};
-  std::string left_file, right_file, out, gt_file, segment_at, mask_out, overlay_out;
-  bool wls = false, json_out = false, nonocc = false;
-  double threshold = 2.0, gt_scale = 1.0;
-  int reference_width = st::kReferenceWidth;
-  st::SegmentOptions seg;
-  app.add_option("left", left_file, "Left image")->required();
-  app.add_option("right", right_file, "Right image")->required();
-  app.add_option("--out", out,
-                 "Write the disparity: .png (16-bit, disparity*256, 0 = none) or .pfm (inf = none)");
-  app.add_flag("--wls", wls, "Filter the disparity with ximgproc's WLS filter (left-right confidence)");
-  app.add_option("--reference-width", reference_width,
-                 "Width the iCub SGBM defaults are scaled from (0: use them unscaled)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
-  app.add_option("--gt", gt_file,
-                 "Ground-truth disparity: .pfm (inf = unknown) or .png (value/--gt-scale, 0 = unknown)");
-  app.add_option("--gt-scale", gt_scale, "PNG ground truth: stored value per pixel of disparity")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--threshold", threshold, "bad-N threshold, pixels")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_flag("--nonocc", nonocc,
-               "Also report non-occluded pixels (occlusion derived from the ground truth)");
-  app.add_option("--segment", segment_at, "Segment the object at this fixation point X,Y (left image)");
-  app.add_option("--mask", mask_out,
-                 "With --segment: write the training mask (255 object, 128 don't care, 0 background)");
-  app.add_option("--overlay", overlay_out,
-                 "With --segment: write the left image with the cluster, hull and rough rectangle");
-  app.add_option("--margin", seg.margin, "With --segment: margin of the rough mask, pixels")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 10000));
-  app.add_flag("--json", json_out, "Print the results as one JSON object");
-
-  return icv_tools::run_tool("icv-stereo", app, argc, argv, [&]() -> int {
-    if ((!mask_out.empty() || !overlay_out.empty()) && segment_at.empty()) {
-      throw cgpip::InputError("--mask and --overlay need --segment X,Y");
-    }
-    if (out.empty() && gt_file.empty() && segment_at.empty()) {
-      throw cgpip::InputError("nothing to do: give --out, --gt or --segment");
-    }
-    if (!out.empty()) {
-      const std::string ext = fs::path(out).extension().string();
-      if (ext != ".png" && ext != ".pfm")
-        throw cgpip::InputError("--out '" + out + "': must end in .png or .pfm");
-      icv_tools::require_writable_file(out, "--out");
-    }
-    if (!mask_out.empty()) icv_tools::require_writable_file(mask_out, "--mask");
-    if (!overlay_out.empty()) icv_tools::require_writable_file(overlay_out, "--overlay");
-    const cv::Mat left = cgpip::read_image(left_file);
-    const cv::Mat right = cgpip::read_image(right_file);
-    if (left.size() != right.size()) {
-      throw cgpip::InputError("'" + right_file + "': " + std::to_string(right.cols) + "x" +
-                              std::to_string(right.rows) + " but the left image '" + left_file + "' is " +
-                              std::to_string(left.cols) + "x" + std::to_string(left.rows) +
-                              "; a stereo pair must be one size");
-    }
-    cv::Mat1f truth;
-    if (!gt_file.empty()) {
-      truth = st::read_ground_truth(gt_file, gt_scale);
-      if (truth.size() != left.size()) {
-        throw cgpip::InputError("--gt '" + gt_file + "': " + std::to_string(truth.cols) + "x" +
-                                std::to_string(truth.rows) + " but the images are " +
-                                std::to_string(left.cols) + "x" + std::to_string(left.rows));
-      }
-    }
-    cv::Point fixation;
-    if (!segment_at.empty()) fixation = parse_point(segment_at, "--segment");
-
-    json report{{"left", left_file}, {"right", right_file}, {"width", left.cols}, {"height", left.rows}};
-    const bool need_disparity = !out.empty() || !gt_file.empty();
-    cv::Mat1f disparity;
-    if (need_disparity) {
-      st::DisparityOptions options;
-      options.reference_width = reference_width;
-      options.wls = wls;
-      const auto start = std::chrono::steady_clock::now();
-      disparity = st::compute_disparity(left, right, options);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const double dens = st::density(disparity);
-      report["sgbm"] = to_json(st::effective_params(options, left.cols));
-      report["wls"] = wls;
-      report["seconds"] = seconds;
-      report["density_percent"] = 100.0 * dens;
-      if (!json_out) {
-        const auto p = st::effective_params(options, left.cols);
-        std::cout << "disparity: " << left.cols << "x" << left.rows << ", SGBM " << p.num_disparities
-                  << " disparities, block " << p.block_size << (wls ? ", WLS" : "") << ", " << std::fixed
-                  << std::setprecision(3) << seconds << " s, density " << std::setprecision(1) << 100.0 * dens
-                  << "%\n";
-      }
-    }
-    if (!truth.empty()) {
-      const st::DisparityErrors e =
-          st::evaluate(disparity, truth, threshold, nonocc ? st::nonoccluded_from_truth(truth) : cv::Mat1b());
-      json m{{"threshold", threshold}, {"all", to_json(e.all)}};
-      if (e.nonoccluded) m["nonoccluded"] = to_json(*e.nonoccluded);
-      report["errors"] = m;
-      if (!json_out) {
-        print_stats("all", e.all, threshold);
-        if (e.nonoccluded) print_stats("non-occluded", *e.nonoccluded, threshold);
-      }
-    }
-    st::SegmentResult segment;
-    if (!segment_at.empty()) {
-      segment = st::segment_at(left, right, fixation, seg);
-      json s{{"fixation", {fixation.x, fixation.y}},
-             {"ok", segment.ok},
-             {"failure", st::to_string(segment.failure)},
-             {"left_features", segment.left_features},
-             {"right_features", segment.right_features},
-             {"matches", segment.matches},
-             {"clusters", segment.clusters}};
-      if (!segment.ok) s["reason"] = segment.reason;
-      if (!segment.cluster.empty()) {
-        s["object"] = rect_json(segment.object);
-        s["rough"] = rect_json(segment.rough);
-        s["cluster_matches"] = segment.cluster.size();
-        s["disparity"] = segment.disparity;
-        s["fixation_inside"] = segment.fixation_inside;
-      }
-      report["segment"] = s;
-      if (!json_out) {
-        if (segment.ok) {
-          const cv::Rect& o = segment.object;
-          std::cout << "segment: " << segment.cluster.size() << " matches at disparity " << std::fixed
-                    << std::setprecision(1) << segment.disparity << " px, object " << o.width << "x"
-                    << o.height << "+" << o.x << "+" << o.y << ", rough " << segment.rough.width << "x"
-                    << segment.rough.height << "+" << segment.rough.x << "+" << segment.rough.y << "\n";
-        } else {
-          std::cout << "segment: none: " << segment.reason << "\n";
-        }
-      }
-    }
-    // Everything computed: now write.
-    if (!out.empty()) {
-      if (fs::path(out).extension() == ".pfm") {
-        st::write_pfm(out, disparity);
-      } else {
-        st::write_disparity_png16(out, disparity);
-      }
-    }
-    if (!overlay_out.empty())
-      cgpip::write_image_atomically(overlay_out, segment_overlay(left, segment, fixation));
-    if (!mask_out.empty() && segment.ok) cgpip::write_image_atomically(mask_out, segment.training_mask);
-    if (json_out) std::cout << report.dump(2) << "\n";
-    // A failed segmentation wrote no mask: say so by the exit status.
-    return (!segment_at.empty() && !segment.ok) ? icv_tools::kExitFailure : icv_tools::kExitOk;
-  });
+  Flags flags;
+  add_disparity_flags(app, flags);
+  add_truth_flags(app, flags);
+  add_segment_flags(app, flags);
+  return icv_tools::run_tool("icv-stereo", app, argc, argv, [&] { return run(flags); });
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace icv {
 
@@ -58,6 +59,10 @@ JsonValue::JsonValue(const nlohmann::json& value, std::string origin, std::strin
 std::string JsonValue::where() const { return path_.empty() ? origin_ : origin_ + ": " + path_; }
 
 void JsonValue::fail(const std::string& problem) const { throw InputError(where() + ": " + problem); }
+
+void JsonValue::fail_setting(std::vector<SettingError::Part> problem) const {
+  throw SettingError(std::move(problem)).prefixed(where() + ": ");
+}
 
 void JsonValue::expected(const std::string& what) const {
   fail("expected " + what + ", got " + json_kind(*value_));

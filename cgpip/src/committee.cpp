@@ -7,9 +7,11 @@
 namespace cgpip {
 
 void validate(const CommitteeConfig& c) {
-  if (c.members < 1 || c.members > 64) throw InputError("--committee must be in [1, 64]");
+  if (c.members < 1 || c.members > 64)
+    throw icv::SettingError({icv::Setting{"committee"}, " must be in [1, 64]"});
   if (c.votes < 0 || c.votes > c.members)
-    throw InputError("--votes must be in [1, --committee] (or 0: more than half)");
+    throw icv::SettingError(
+        {icv::Setting{"votes"}, " must be in [1, ", icv::Setting{"committee"}, "] (or 0: more than half)"});
 }
 
 std::uint64_t member_seed(std::uint64_t seed, int member) {
@@ -188,14 +190,17 @@ void CommitteeEvolution::restore(const JsonValue& j) {
   const bool of_committee =
       j.raw().is_object() && j.optional<std::string>("format", "") == "cgpip-committee-checkpoint";
   if (committee_.members == 1) {
-    if (of_committee) j.fail("the checkpoint is of a committee; give the same --committee");
+    if (of_committee)
+      j.fail_setting({"the checkpoint is of a committee; give the same ", icv::Setting{"committee"}});
     evolutions_.front()->restore(j);
     return;
   }
   if (!of_committee || j.optional<int>("version", 0) != 1)
-    j.fail("not a committee checkpoint; give the same --committee as the run it was made by");
+    j.fail_setting({"not a committee checkpoint; give the same ", icv::Setting{"committee"},
+                    " as the run it was made by"});
   if (j.require<int>("members") != committee_.members || j.require<int>("votes") != committee_.votes)
-    j.fail("the checkpoint was made with another --committee or --votes");
+    j.fail_setting(
+        {"the checkpoint was made with another ", icv::Setting{"committee"}, " or ", icv::Setting{"votes"}});
   const auto states = j["states"].elements(1, static_cast<std::size_t>(committee_.members));
   const auto finished = j["finished"].elements(states.size(), states.size());
   evolutions_.clear();

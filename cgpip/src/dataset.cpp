@@ -49,7 +49,7 @@ Manifest manifest_from_json(const JsonValue& j, const fs::path& base, const std:
 PairPath parse_pair_argument(const std::string& argument) {
   const auto colon = argument.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == argument.size()) {
-    throw InputError("--train '" + argument + "': expected IMAGE:MASK");
+    throw icv::SettingError({icv::Setting{"train"}, " '" + argument + "': expected IMAGE:MASK"});
   }
   return {argument.substr(0, colon), argument.substr(colon + 1)};
 }

@@ -53,20 +53,25 @@ const char* to_string(StopReason r) {
 }
 
 void validate(const EvolveConfig& c) {
-  if (c.nodes < 1 || c.nodes > 10000) throw InputError("--nodes must be in [1, 10000]");
-  if (c.islands < 1 || c.islands > 1024) throw InputError("--islands must be in [1, 1024]");
-  if (c.offspring < 1 || c.offspring > 1024) throw InputError("--offspring must be in [1, 1024]");
+  if (c.nodes < 1 || c.nodes > 10000)
+    throw icv::SettingError({icv::Setting{"nodes"}, " must be in [1, 10000]"});
+  if (c.islands < 1 || c.islands > 1024)
+    throw icv::SettingError({icv::Setting{"islands"}, " must be in [1, 1024]"});
+  if (c.offspring < 1 || c.offspring > 1024)
+    throw icv::SettingError({icv::Setting{"offspring"}, " must be in [1, 1024]"});
   if (!(c.mutation_rate > 0.0 && c.mutation_rate <= 1.0))
-    throw InputError("--mutation-rate must be in (0, 1]");
+    throw icv::SettingError({icv::Setting{"mutation_rate"}, " must be in (0, 1]"});
   if (c.sync_interval < 1 || c.sync_interval > 1000000)
-    throw InputError("--sync-interval must be at least 1");
-  if (c.threads < 0 || c.threads > 1024) throw InputError("--threads must be in [0, 1024]");
-  if (c.max_evals < -1) throw InputError("--max-evals must not be negative");
+    throw icv::SettingError({icv::Setting{"sync_interval"}, " must be at least 1"});
+  if (c.threads < 0 || c.threads > 1024)
+    throw icv::SettingError({icv::Setting{"threads"}, " must be in [0, 1024]"});
+  if (c.max_evals < -1) throw icv::SettingError({icv::Setting{"max_evals"}, " must not be negative"});
   if (!(c.time_budget >= 0.0) || !std::isfinite(c.time_budget))
-    throw InputError("--time-budget must be a non-negative number of seconds");
+    throw icv::SettingError({icv::Setting{"time_budget"}, " must be a non-negative number of seconds"});
   if (!(c.target_fitness >= 0.0 && c.target_fitness <= 1.0))
-    throw InputError("--target-fitness must be in [0, 1]");
-  if (c.patience < 0 || c.patience > 1000000) throw InputError("--patience must be in [0, 1000000]");
+    throw icv::SettingError({icv::Setting{"target_fitness"}, " must be in [0, 1]"});
+  if (c.patience < 0 || c.patience > 1000000)
+    throw icv::SettingError({icv::Setting{"patience"}, " must be in [0, 1000000]"});
 }
 
 Evolution::Evolution(const TrainingSet& set, EvolveConfig config) : set_(set), config_(config) {

@@ -88,9 +88,11 @@ void Evolution::restore(const JsonValue& j) {
   if (config.raw() != config_json(config_)) {
     std::string settings = config.raw().dump();
     if (settings.size() > 200) settings = settings.substr(0, 200) + "...";
-    j.fail("the checkpoint was made with other search settings (" + settings +
-           "); give the same --nodes, --islands, --offspring, --mutation-rate, --sync-interval, --seed and "
-           "--parsimony");
+    using icv::Setting;
+    j.fail_setting({"the checkpoint was made with other search settings (" + settings + "); give the same ",
+                    Setting{"nodes"}, ", ", Setting{"islands"}, ", ", Setting{"offspring"}, ", ",
+                    Setting{"mutation_rate"}, ", ", Setting{"sync_interval"}, ", ", Setting{"seed"}, " and ",
+                    Setting{"parsimony"}});
   }
   if (j.require<std::uint64_t>("training_fingerprint") != training_fingerprint())
     j.fail("the checkpoint was made on other training images or settings");
@@ -100,7 +102,8 @@ void Evolution::restore(const JsonValue& j) {
     const JsonValue& ji = jislands[i];
     const JsonValue jg = ji["genome"];
     Genome g = genome_from_json(jg).genome;
-    if (static_cast<int>(g.nodes.size()) != config_.nodes) jg.fail("genome size differs from --nodes");
+    if (static_cast<int>(g.nodes.size()) != config_.nodes)
+      jg.fail_setting({"genome size differs from ", icv::Setting{"nodes"}});
     std::array<std::uint64_t, 4> state{};
     const JsonValue rng = ji["rng"];
     rng.size(4, 4);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/provenance.hpp"
 #include "cgpip/version.hpp"
 #include "icv/icimage/method_registry.hpp"
 
@@ -103,32 +104,16 @@ std::string provenance_comment(const cgpip::LoadedGenome& genome, const nlohmann
   }
   c << "// Working scale: max_side " << genome.max_side << (genome.max_side == 0 ? " (native size)" : "")
     << ".\n";
-  if (doc.contains("training") && doc["training"].is_object()) {
-    const auto& t = doc["training"];
-    if (t.contains("manifest") && t["manifest"].is_string())
-      c << "// Training manifest: " << comment_text(t["manifest"].get<std::string>()) << ".\n";
-    if (t.contains("pairs") && t["pairs"].is_array()) {
-      for (const auto& p : t["pairs"]) {
-        if (p.is_object() && p.contains("image") && p["image"].is_string())
-          c << "// Training image: " << comment_text(p["image"].get<std::string>()) << ".\n";
-      }
-    }
+  const cgpip::GenomeProvenance provenance = cgpip::GenomeProvenance::read(doc);
+  if (const auto& t = provenance.training) {
+    if (t->manifest) c << "// Training manifest: " << comment_text(*t->manifest) << ".\n";
+    for (const auto& p : t->pairs) c << "// Training image: " << comment_text(p.image) << ".\n";
   }
   c << "// Seed " << (doc.contains("seed") ? comment_text(doc["seed"].dump()) : std::string("unknown"))
     << ", evaluations "
     << (doc.contains("evaluations") ? comment_text(doc["evaluations"].dump()) : std::string("unknown"));
-  if (doc.contains("created") && doc["created"].is_string())
-    c << ", genome written " << comment_text(doc["created"].get<std::string>());
-  if (doc.contains("generator")) {
-    const auto& g = doc["generator"];
-    const bool named = g.is_object() && g.contains("tool") && g["tool"].is_string();
-    c << " by "
-      << comment_text(named ? g["tool"].get<std::string>() + " " +
-                                  (g.contains("version") && g["version"].is_string()
-                                       ? g["version"].get<std::string>()
-                                       : "")
-                            : g.dump());
-  }
+  if (provenance.created) c << ", genome written " << comment_text(*provenance.created);
+  if (provenance.generator) c << " by " << comment_text(provenance.generator->text());
   c << ".\n";
   if (doc.contains("pruned") && doc["pruned"].is_object()) {
     const auto& p = doc["pruned"];
@@ -224,9 +209,9 @@ std::string shape_return(const cgpip::ShapeStep& shape, const std::string& mask)
 EmittedCpp emit_cpp(const cgpip::LoadedGenome& genome, const nlohmann::json& document,
                     const std::string& class_name, const std::string& source, bool standalone) {
   if (!is_valid_class_name(class_name)) {
-    throw cgpip::InputError(
-        "--name '" + comment_text(class_name) +
-        "' is not a usable C++ class name (an identifier, not a keyword or reserved name)");
+    throw icv::SettingError({icv::Setting{"name"}, " '" + comment_text(class_name) +
+                                                       "' is not a usable C++ class name (an identifier, "
+                                                       "not a keyword or reserved name)"});
   }
   const cgpip::Phenotype ph = cgpip::decode(genome.genome);
   int active = static_cast<int>(ph.steps.size());

@@ -8,7 +8,8 @@ namespace icv::mpi {
 bool available() { return false; }
 
 std::unique_ptr<Session> open_session(int&, char**&) {
-  throw cgpip::InputError("--mpi: this build has no MPI (install libopenmpi-dev, `make deps`, and rebuild)");
+  throw icv::SettingError(
+      {icv::Setting{"mpi"}, ": this build has no MPI (install libopenmpi-dev, `make deps`, and rebuild)"});
 }
 
 std::string first_error(cgpip::ProcessGroup& group, const std::string& mine) {

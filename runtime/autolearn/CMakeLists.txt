@@ -7,4 +7,4 @@ set_target_properties(icv_autolearn PROPERTIES EXPORT_NAME autolearn)
 target_include_directories(icv_autolearn PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(icv_autolearn PUBLIC icv_saliency icv_stereo cgpip icv_base)
+target_link_libraries(icv_autolearn PUBLIC icv_saliency icv_stereo cgpip icv_base PRIVATE icv_codegen)

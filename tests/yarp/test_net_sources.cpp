@@ -134,7 +134,7 @@ TEST(YarpNameServerAddress, FromTheOverrideYarpConfigHomeXdgHomeOrTheDefault) {
     EXPECT_EQ(found.origin, (t.path() / "conf" / "yarp.conf").string());
     EXPECT_EQ(y::find_name_server("icubsrv:10000").address, (y::Endpoint{"icubsrv", 10000}));
     EXPECT_EQ(y::find_name_server("[::1]:10002").address, (y::Endpoint{"::1", 10002}));
-    EXPECT_EQ(y::find_name_server("icubsrv:10000").origin, "--yarp-server");
+    EXPECT_EQ(y::find_name_server("icubsrv:10000").origin, "override");
   }
   {
     EnvVar a("YARP_CONFIG_HOME", nullptr);

@@ -63,6 +63,8 @@ Suite suite_from_json(const cgpip::JsonValue& j, const fs::path& file) {
   try {
     cgpip::validate(pr.committee);
     cgpip::validate(pr.holdout);
+  } catch (const icv::SettingError& e) {
+    throw e.prefixed(j.where() + ": protocol: ");  // named as the tool names the setting
   } catch (const cgpip::InputError& e) {
     j.fail(std::string("protocol: ") + e.what());
   }

@@ -15,6 +15,7 @@
 #include "cgpip/dataset.hpp"
 #include "cgpip/json_reader.hpp"
 #include "cgpip/version.hpp"
+#include "flag_names.hpp"  // beside this file: some tests include it by its path
 
 namespace icv_tools {
 
@@ -24,9 +25,10 @@ inline constexpr int kExitUsage = 2;    // bad flags or bad input files
 
 inline bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
 
-// Runs a tool's body, mapping errors to one line on stderr and the exit codes above.
+// Runs a tool's body, mapping errors to one line on stderr and the exit codes above; an error
+// about a library setting names the flag that set it (`flags`).
 inline int run_tool(const std::string& tool, CLI::App& app, int argc, char** argv,
-                    const std::function<int()>& body) {
+                    const std::function<int()>& body, const FlagNames& flags = {}) {
   app.set_version_flag("--version", std::string(tool) + " " + cgpip::kVersion);
   try {
     app.parse(argc, argv);
@@ -42,6 +44,9 @@ inline int run_tool(const std::string& tool, CLI::App& app, int argc, char** arg
   }
   try {
     return body();
+  } catch (const icv::SettingError& e) {
+    std::cerr << tool << ": " << flags.message(e) << "\n";
+    return kExitUsage;
   } catch (const cgpip::InputError& e) {
     std::cerr << tool << ": " << e.what() << "\n";
     return kExitUsage;

@@ -24,6 +24,9 @@ class MpiOption {
     if (!asked_) return;
     try {
       session_ = icv::mpi::open_session(argc, argv);
+    } catch (const icv::SettingError& e) {
+      unavailable_ = FlagNames{}.message(e);
+      return;
     } catch (const cgpip::InputError& e) {
       unavailable_ = e.what();
       return;
@@ -50,10 +53,14 @@ class MpiOption {
 
   // Runs the checks on every rank; when any rank fails, every rank throws the first failure (by
   // rank) as an InputError, so that all exit 2 together and rank 0 tells it.
-  void agree(const std::function<void()>& checks) const {
+  // An error about a library setting names the flag that set it (`flags`).
+  void agree(const std::function<void()>& checks, const FlagNames& flags = {}) const {
     std::string error;
     try {
       checks();
+    } catch (const icv::SettingError& e) {
+      if (!session_) throw;
+      error = flags.message(e);
     } catch (const cgpip::InputError& e) {
       if (!session_) throw;
       error = e.what();

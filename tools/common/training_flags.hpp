@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cgpip/dataset.hpp"
+#include "cgpip/provenance.hpp"
 
 namespace icv_tools {
 
@@ -46,18 +47,9 @@ struct TrainingFlags {
     return images;
   }
 
-  // A description of the training set for the genome's provenance.
-  nlohmann::json describe(const std::vector<cgpip::LabelledImage>& images) const {
-    nlohmann::json pairs_json = nlohmann::json::array();
-    const auto paths = pairs();
-    for (std::size_t i = 0; i < paths.size() && i < images.size(); ++i) {
-      pairs_json.push_back({{"image", paths[i].image.string()},
-                            {"mask", paths[i].mask.string()},
-                            {"working_size", {images[i].image.cols, images[i].image.rows}}});
-    }
-    nlohmann::json j = {{"pairs", pairs_json}, {"max_side", max_side}};
-    if (!dataset.empty()) j["manifest"] = dataset;
-    return j;
+  // The training set for the genome's provenance (`images`: loaded by load()).
+  cgpip::TrainingRecord record(const std::vector<cgpip::LabelledImage>& images) const {
+    return cgpip::TrainingRecord::describe(pairs(), images, max_side, dataset);
   }
 };
 

@@ -130,26 +130,29 @@ fs::path folder_of(const fs::path& p) {
 
 void check_output(const OutputOptions& options) {
   const fs::path& out = options.out;
-  const std::string what = "--out '" + out.string() + "'";
+  // "out 'PATH': PROBLEM", a tool naming the setting by its flag.
+  const auto bad = [](const char* setting, const fs::path& path, const std::string& problem) {
+    return icv::SettingError({icv::Setting{setting}, " '" + path.string() + "': " + problem});
+  };
   std::error_code ec;
-  if (out.empty()) throw icv::InputError("--out: a folder is needed");
+  if (out.empty()) throw icv::SettingError({icv::Setting{"out"}, ": a folder is needed"});
   if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out)) throw icv::InputError(what + ": exists and is not a folder");
-    if (!fs::is_empty(out, ec)) throw icv::InputError(what + ": exists and is not empty");
+    if (!fs::is_directory(out)) throw bad("out", out, "exists and is not a folder");
+    if (!fs::is_empty(out, ec)) throw bad("out", out, "exists and is not empty");
   }
   const fs::path parent = folder_of(out).parent_path();
-  if (!fs::is_directory(parent)) throw icv::InputError(what + ": no such folder " + parent.string());
+  if (!fs::is_directory(parent)) throw bad("out", out, "no such folder " + parent.string());
   if (::access(parent.c_str(), W_OK) != 0)
-    throw icv::InputError(what + ": the folder " + parent.string() + " is not writable");
+    throw bad("out", out, "the folder " + parent.string() + " is not writable");
   if (options.teacher_csv) {
-    const fs::path csv_dir = fs::absolute(*options.teacher_csv).parent_path();
-    const std::string t = "--teacher '" + options.teacher_csv->string() + "'";
-    if (fs::is_directory(*options.teacher_csv)) throw icv::InputError(t + ": is a folder");
-    if (!fs::is_directory(csv_dir)) throw icv::InputError(t + ": no such folder " + csv_dir.string());
-    if (::access(csv_dir.c_str(), W_OK) != 0) throw icv::InputError(t + ": the folder is not writable");
+    const fs::path& csv = *options.teacher_csv;
+    const fs::path csv_dir = fs::absolute(csv).parent_path();
+    if (fs::is_directory(csv)) throw bad("teacher", csv, "is a folder");
+    if (!fs::is_directory(csv_dir)) throw bad("teacher", csv, "no such folder " + csv_dir.string());
+    if (::access(csv_dir.c_str(), W_OK) != 0) throw bad("teacher", csv, "the folder is not writable");
   }
   if (!(options.teacher_noise_px >= 0 && options.teacher_noise_px <= 50)) {
-    throw icv::InputError("--teacher-noise: must be in [0, 50] px");
+    throw icv::SettingError({icv::Setting{"teacher_noise"}, ": must be in [0, 50] px"});
   }
 }
 

@@ -235,8 +235,8 @@ void validate(const Scene& scene, const std::string& name) {
 
 Scene random_scene(int count, std::uint64_t seed) {
   if (count < 1 || count > static_cast<int>(kPalette.size())) {
-    throw icv::InputError("--objects " + std::to_string(count) + ": must be 1.." +
-                          std::to_string(kPalette.size()));
+    throw icv::SettingError({icv::Setting{"objects"}, " " + std::to_string(count) + ": must be 1.." +
+                                                          std::to_string(kPalette.size())});
   }
   icv::Rng rng(hash_combine(seed, 0x7363656e65ULL));  // "scene"
   Scene scene;

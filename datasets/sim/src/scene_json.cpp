@@ -345,8 +345,8 @@ Scene scene_from_json(const json& j, const std::string& name, const std::filesys
   return s;
 }
 
-Scene read_scene(const std::filesystem::path& file) {
-  const json j = icv::read_json_file(file, "--scene");
+Scene read_scene(const std::filesystem::path& file, const std::string& what) {
+  const json j = icv::read_json_file(file, what);
   return scene_from_json(j, file.string(), file.parent_path());
 }
 

@@ -78,8 +78,11 @@ Simulator::Simulator(Scene scene, int frames, std::uint64_t seed, std::optional<
 double Simulator::stamp(int frame) const { return recorded_value(scene_.start_time + frame / scene_.fps); }
 
 std::vector<Simulator::EncoderSample> Simulator::encoder_stream(double rate_hz) const {
-  if (teacher_) throw icv::InputError("--encoder-rate: not in teacher mode (its poses jump between frames)");
-  if (!(rate_hz > 0)) throw icv::InputError("--encoder-rate: expected a positive rate in Hz");
+  if (teacher_)
+    throw icv::SettingError(
+        {icv::Setting{"encoder_rate"}, ": not in teacher mode (its poses jump between frames)"});
+  if (!(rate_hz > 0))
+    throw icv::SettingError({icv::Setting{"encoder_rate"}, ": expected a positive rate in Hz"});
   std::vector<EncoderSample> out;
   const double duration = frames_ / scene_.fps;
   // The motion one frame on, for the readings after the last frame (the keys drawn so far are
@@ -176,9 +179,10 @@ bool Simulator::seen_whole(int frame, int object, const std::array<cv::Rect, 2>&
 }
 
 void Simulator::plan_teacher(const TeacherOptions& options) {
-  if (options.poses_per_target < 1) throw icv::InputError("--poses-per-target: at least 1");
+  if (options.poses_per_target < 1)
+    throw icv::SettingError({icv::Setting{"poses_per_target"}, ": at least 1"});
   if (!(options.min_distance > 0 && options.min_distance <= options.max_distance)) {
-    throw icv::InputError("--distance: expected 0 < MIN <= MAX");
+    throw icv::SettingError({icv::Setting{"distance"}, ": expected 0 < MIN <= MAX"});
   }
   if (options.object.empty()) {
     teacher_object_ = 0;
@@ -193,7 +197,8 @@ void Simulator::plan_teacher(const TeacherOptions& options) {
       if (scene_.objects[k].name == options.object) teacher_object_ = static_cast<int>(k);
     }
     if (teacher_object_ < 0)
-      throw icv::InputError("--teacher-object: the scene has no object '" + options.object + "'");
+      throw icv::SettingError(
+          {icv::Setting{"teacher_object"}, ": the scene has no object '" + options.object + "'"});
   }
   const Object& object = scene_.objects[static_cast<std::size_t>(teacher_object_)];
   const double r = object.bounding_radius();

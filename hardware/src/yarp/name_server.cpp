@@ -62,7 +62,7 @@ Endpoint read_yarp_conf(const std::filesystem::path& file) {
 }
 
 NameServerLocation find_name_server(const std::string& override_text) {
-  if (!override_text.empty()) return {parse_endpoint(override_text), "--yarp-server"};
+  if (!override_text.empty()) return {parse_endpoint(override_text), "override"};
   const std::filesystem::path home = yarp_config_home();
   if (!home.empty()) {
     const std::filesystem::path conf = home / "yarp.conf";

@@ -47,14 +47,18 @@ void check(const View& view, const Options& o) {
                           std::to_string(view.right.cols) + "x" + std::to_string(view.right.rows) +
                           ": a stereo pair must be of one size");
   }
-  if (o.objects < 1) throw icv::InputError("--objects: at least 1");
-  if (o.max_attempts < 0) throw icv::InputError("--max-attempts: not negative");
-  if (o.max_side < 0) throw icv::InputError("--max-side: not negative");
-  if (!(o.centre_prior >= 0 && o.centre_prior <= 1)) throw icv::InputError("--centre-prior: within 0..1");
-  if (!(o.min_training_mcc >= 0 && o.min_training_mcc <= 1)) throw icv::InputError("--min-mcc: within 0..1");
-  if (!(o.max_overlap >= 0 && o.max_overlap <= 1)) throw icv::InputError("--max-overlap: within 0..1");
+  if (o.objects < 1) throw icv::SettingError({icv::Setting{"objects"}, ": at least 1"});
+  if (o.max_attempts < 0) throw icv::SettingError({icv::Setting{"max_attempts"}, ": not negative"});
+  if (o.max_side < 0) throw icv::SettingError({icv::Setting{"max_side"}, ": not negative"});
+  if (!(o.centre_prior >= 0 && o.centre_prior <= 1))
+    throw icv::SettingError({icv::Setting{"centre_prior"}, ": within 0..1"});
+  if (!(o.min_training_mcc >= 0 && o.min_training_mcc <= 1))
+    throw icv::SettingError({icv::Setting{"min_training_mcc"}, ": within 0..1"});
+  if (!(o.max_overlap >= 0 && o.max_overlap <= 1))
+    throw icv::SettingError({icv::Setting{"max_overlap"}, ": within 0..1"});
   if (o.segmentation != "auto" && o.segmentation != "features" && o.segmentation != "dense")
-    throw icv::InputError("--segmentation: auto, features or dense, not '" + o.segmentation + "'");
+    throw icv::SettingError(
+        {icv::Setting{"segmentation"}, ": auto, features or dense, not '" + o.segmentation + "'"});
   cgpip::validate(o.evolve);
 }
 

@@ -46,10 +46,11 @@ std::vector<long> one_group_per_row(Eigen::Index rows) {
 
 std::vector<int> grouped_folds(const std::vector<long>& groups, int k, std::uint64_t seed) {
   auto sizes = group_sizes(groups);
-  if (k < 2) throw icv::InputError("--cv: need at least 2 folds");
+  if (k < 2) throw icv::SettingError({icv::Setting{"cv"}, ": need at least 2 folds"});
   if (static_cast<long>(sizes.size()) < k) {
-    throw icv::InputError("--cv " + std::to_string(k) + ": only " + std::to_string(sizes.size()) +
-                          " groups to deal into the folds");
+    throw icv::SettingError({icv::Setting{"cv"}, " " + std::to_string(k) + ": only " +
+                                                     std::to_string(sizes.size()) +
+                                                     " groups to deal into the folds"});
   }
   std::mt19937_64 rng(seed);
   std::shuffle(sizes.begin(), sizes.end(), rng);

@@ -20,19 +20,21 @@ struct GeometryColumns {
   Eigen::MatrixXd lp, rp, head, torso;
 };
 
-void require_count(const std::vector<std::string>& cols, std::size_t n, const std::string& flag) {
+void require_count(const std::vector<std::string>& cols, std::size_t n, const std::string& setting) {
   if (cols.size() != n) {
-    throw icv::InputError(flag + ": expected " + std::to_string(n) + " column names, got " +
-                          std::to_string(cols.size()));
+    throw icv::SettingError({icv::Setting{setting}, ": expected " + std::to_string(n) +
+                                                        " column names, got " + std::to_string(cols.size())});
   }
 }
 
 GeometryColumns columns_of(const Table& table, const GeometrySpec& g) {
-  if (!g.cameras) throw icv::InputError("geometric localisation needs --calibration (an icubEyes.ini)");
-  require_count(g.left_px, 2, "--left-px");
-  require_count(g.right_px, 2, "--right-px");
-  require_count(g.head, 6, "--head");
-  require_count(g.torso, 3, "--torso");
+  if (!g.cameras)
+    throw icv::SettingError(
+        {"geometric localisation needs ", icv::Setting{"calibration"}, " (an icubEyes.ini)"});
+  require_count(g.left_px, 2, "left_px");
+  require_count(g.right_px, 2, "right_px");
+  require_count(g.head, 6, "head");
+  require_count(g.torso, 3, "torso");
   return {table.select(g.left_px), table.select(g.right_px), table.select(g.head), table.select(g.torso)};
 }
 

@@ -186,7 +186,7 @@ const char* to_string(KrrKernel k) { return k == KrrKernel::ard ? "ard" : "iso";
 KrrKernel krr_kernel_from_string(const std::string& name) {
   if (name == "iso") return KrrKernel::iso;
   if (name == "ard") return KrrKernel::ard;
-  throw icv::InputError("--krr-kernel '" + name + "': expected iso or ard");
+  throw icv::SettingError({icv::Setting{"krr_kernel"}, " '" + name + "': expected iso or ard"});
 }
 
 std::vector<KrrChoice> KernelRidge::train(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y,
@@ -197,12 +197,15 @@ std::vector<KrrChoice> KernelRidge::train(const Eigen::MatrixXd& x, const Eigen:
   if (!groups.empty() && static_cast<Eigen::Index>(groups.size()) != x.rows())
     throw icv::InputError("kernel ridge: one group id a row expected");
   if (o.length_scales.empty() || o.ridges.empty())
-    throw icv::InputError("--krr-length-scales, --krr-ridges: give at least one value each");
+    throw icv::SettingError({icv::Setting{"krr_length_scales"}, ", ", icv::Setting{"krr_ridges"},
+                             ": give at least one value each"});
   for (double l : o.length_scales) {
-    if (!(l > 0.0) || !std::isfinite(l)) throw icv::InputError("--krr-length-scales: must be > 0");
+    if (!(l > 0.0) || !std::isfinite(l))
+      throw icv::SettingError({icv::Setting{"krr_length_scales"}, ": must be > 0"});
   }
   for (double r : o.ridges) {
-    if (!(r > 0.0) || !std::isfinite(r)) throw icv::InputError("--krr-ridges: must be > 0");
+    if (!(r > 0.0) || !std::isfinite(r))
+      throw icv::SettingError({icv::Setting{"krr_ridges"}, ": must be > 0"});
   }
   const bool ard = o.kernel == KrrKernel::ard;
   if (ard && !o.input_groups.empty() && static_cast<Eigen::Index>(o.input_groups.size()) != x.cols())

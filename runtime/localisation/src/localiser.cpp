@@ -38,10 +38,12 @@ geo::PinholeCamera camera_from_json(const icv::JsonValue& j) {
   }
 }
 
-void require_columns(const std::vector<std::string>& cols, std::size_t n, const std::string& what) {
+// `why` follows the setting's name: " (geometric and hybrid localise in 3D)".
+void require_columns(const std::vector<std::string>& cols, std::size_t n, const std::string& setting,
+                     const std::string& why) {
   if (cols.size() != n) {
-    throw icv::InputError(what + ": expected " + std::to_string(n) + " column names, got " +
-                          std::to_string(cols.size()));
+    throw icv::SettingError({icv::Setting{setting}, why + ": expected " + std::to_string(n) +
+                                                        " column names, got " + std::to_string(cols.size())});
   }
 }
 
@@ -182,7 +184,8 @@ Method method_from_string(const std::string& name) {
   if (name == "ann") return Method::ann;
   if (name == "krr") return Method::krr;
   if (name == "hybrid") return Method::hybrid;
-  throw icv::InputError("--method '" + name + "': expected geometric, ann, krr or hybrid");
+  throw icv::SettingError(
+      {icv::Setting{"method"}, " '" + name + "': expected geometric, ann, krr or hybrid"});
 }
 
 const char* to_string(Residual r) {
@@ -201,7 +204,7 @@ Residual residual_from_string(const std::string& name) {
   if (name == "ann") return Residual::ann;
   if (name == "krr") return Residual::krr;
   if (name == "both") return Residual::both;
-  throw icv::InputError("--residual '" + name + "': expected ann, krr or both");
+  throw icv::SettingError({icv::Setting{"residual"}, " '" + name + "': expected ann, krr or both"});
 }
 
 Json GeometrySpec::to_json() const {
@@ -256,17 +259,17 @@ GeometrySpec GeometrySpec::from_json(const icv::JsonValue& j) {
 Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const std::vector<long>& groups) {
   Localiser loc;
   loc.spec_ = spec;
-  if (spec.targets.empty()) throw icv::InputError("--targets: no target columns");
+  if (spec.targets.empty()) throw icv::SettingError({icv::Setting{"targets"}, ": no target columns"});
   const Eigen::MatrixXd y = table.select(spec.targets);
   Eigen::MatrixXd geometric;
   std::vector<Eigen::Index> all(static_cast<std::size_t>(table.rows()));
   for (Eigen::Index r = 0; r < table.rows(); ++r) all[static_cast<std::size_t>(r)] = r;
   std::vector<Eigen::Index> usable = all;
   if (spec.method != Method::geometric && spec.inputs.empty())
-    throw icv::InputError("--inputs: no input columns");
-  if (spec.ensemble < 1) throw icv::InputError("--ensemble: at least 1 network");
+    throw icv::SettingError({icv::Setting{"inputs"}, ": no input columns"});
+  if (spec.ensemble < 1) throw icv::SettingError({icv::Setting{"ensemble"}, ": at least 1 network"});
   if (uses_geometry(spec.method)) {
-    require_columns(spec.targets, 3, "--targets (geometric and hybrid localise in 3D)");
+    require_columns(spec.targets, 3, "targets", " (geometric and hybrid localise in 3D)");
     GeometrySpec& g = loc.spec_.geometry;
     if (g.refine) loc.transform_ = refine_geometry(table, g, y);
     const RowRays rays = cast_rows(table, g);
@@ -275,9 +278,10 @@ Localiser Localiser::train(const Table& table, const LocaliserSpec& spec, const 
       usable.clear();  // no frame to fit: the hybrid will be its fallback alone
     } else {
       if (met.size() < 3) {
-        throw icv::InputError(table.source +
-                              ": the rays of fewer than 3 rows meet in front of the eyes, too few to fit the "
-                              "transform to the targets (--refine also fits the vergence offset)");
+        throw icv::SettingError(
+            {table.source + ": the rays of fewer than 3 rows meet in front of the eyes, too few to fit "
+                            "the transform to the targets (",
+             icv::Setting{"refine"}, " also fits the vergence offset)"});
       }
       if (!g.refine) loc.transform_ = fit_rigid_trimmed(pick(rays.point, met), pick(y, met), g.fit_scale);
       const auto [lo, hi] = target_range(rays, y, loc.transform_, table.source);
@@ -406,8 +410,8 @@ Localiser Localiser::from_json(const icv::JsonValue& j) {
   const icv::JsonValue method = j["method"];
   try {
     loc.spec_.method = method_from_string(method.string());
-  } catch (const icv::InputError& e) {
-    method.fail(e.what());
+  } catch (const icv::SettingError& e) {
+    throw e.prefixed(method.where() + ": ");  // the model's field, in the words a tool tells settings with
   }
   loc.spec_.inputs = j.require<std::vector<std::string>>("inputs");
   loc.spec_.targets = j.require<std::vector<std::string>>("targets");
@@ -428,9 +432,9 @@ Localiser Localiser::from_json(const icv::JsonValue& j) {
     const auto residual = j.find("residual");
     try {
       loc.spec_.residual = residual_from_string(residual ? residual->string() : std::string("ann"));
-    } catch (const icv::InputError& e) {
+    } catch (const icv::SettingError& e) {
       if (!residual) throw;
-      residual->fail(e.what());
+      throw e.prefixed(residual->where() + ": ");
     }
   }
   const auto extra = loc.spec_.method == Method::hybrid ? 3 : 0;

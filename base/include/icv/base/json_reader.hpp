@@ -36,6 +36,8 @@ class JsonValue {
   // "ORIGIN: PATH" (or ORIGIN at the root): what messages start with.
   std::string where() const;
   [[noreturn]] void fail(const std::string& problem) const;
+  // The same for a problem that names settings: a SettingError "WHERE: PROBLEM".
+  [[noreturn]] void fail_setting(std::vector<SettingError::Part> problem) const;
 
   // Objects. A member that is absent is "missing"; present but null is a wrong type.
   void require_object() const;

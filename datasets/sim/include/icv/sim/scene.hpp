@@ -153,7 +153,8 @@ inline constexpr int kMaxObjects = 32;
 // joints outside their limits, or too many objects.
 Scene scene_from_json(const nlohmann::json& j, const std::string& name,
                       const std::filesystem::path& base_dir = {});
-Scene read_scene(const std::filesystem::path& file);
+// A scene file; `what` (where the name came from, "--scene" say) goes before it in messages.
+Scene read_scene(const std::filesystem::path& file, const std::string& what = "");
 // The whole scene, cameras included, so that reading it back gives the same scene.
 nlohmann::json scene_to_json(const Scene& scene);
 

@@ -26,7 +26,7 @@ struct Contact {
 
 struct NameServerLocation {
   Endpoint address;
-  std::string origin;  // "--yarp-server", the yarp.conf path, or "default"
+  std::string origin;  // "override" (the address given), the yarp.conf path, or "default"
 };
 
 // YARP 3's configuration folder: $YARP_CONFIG_HOME, else $XDG_CONFIG_HOME/yarp, else

@@ -1,11 +1,11 @@
-#include "render.hpp"
+#include "icv/demo/render.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "noise.hpp"
+#include "icv/demo/noise.hpp"
 
 namespace icv_demo {
 

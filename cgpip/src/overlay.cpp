@@ -1,9 +1,9 @@
-#include "common/overlay.hpp"
+#include "cgpip/overlay.hpp"
 
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-namespace icv_tools {
+namespace cgpip {
 
 cv::Mat red_overlay(const cv::Mat& image, const cv::Mat& mask) {
   cv::Mat overlay = image.clone();
@@ -17,4 +17,4 @@ cv::Mat red_overlay(const cv::Mat& image, const cv::Mat& mask) {
   return overlay;
 }
 
-}  // namespace icv_tools
+}  // namespace cgpip

@@ -5,9 +5,9 @@
 // target, a green tea box with a lighter label stripe. Lighting changes between images (brightness,
 // colour cast, light direction, directional gradient, vignetting, soft shadows, sensor noise).
 // Images 000 and 001 (training) use two typical conditions; the rest (test) use other lighting,
-// poses and camera placements. The scene lives in demo/scene, the renderer in demo/render, and
-// demo/sample turns a seed into an image and its exact mask; this file only parses flags and
-// writes files.
+// poses and camera placements. The scene lives in icv/demo/scene, the renderer in icv/demo/render,
+// and icv/demo/sample turns a seed into an image and its exact mask (datasets/demo, the icv_demo
+// library); this file only parses flags and writes files.
 //
 // Everything random comes from icv::Rng (xoshiro256**, with its own mapping to numbers rather
 // than std distributions, which differ between standard libraries), so a seed gives the same
@@ -23,9 +23,9 @@
 #include <system_error>
 
 #include "common/cli.hpp"
-#include "demo/sample.hpp"
 #include "icv/base/error.hpp"
 #include "icv/base/files.hpp"
+#include "icv/demo/sample.hpp"
 
 namespace fs = std::filesystem;
 

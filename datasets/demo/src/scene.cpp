@@ -1,4 +1,4 @@
-#include "scene.hpp"
+#include "icv/demo/scene.hpp"
 
 #include <algorithm>
 

@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "scene.hpp"
+#include "icv/demo/scene.hpp"
 
 namespace icv_demo {
 

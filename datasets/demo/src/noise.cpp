@@ -1,4 +1,4 @@
-#include "noise.hpp"
+#include "icv/demo/noise.hpp"
 
 #include <cmath>
 

@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "scene.hpp"
+#include "icv/demo/scene.hpp"
 
 namespace icv_demo {
 

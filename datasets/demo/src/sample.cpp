@@ -1,4 +1,4 @@
-#include "sample.hpp"
+#include "icv/demo/sample.hpp"
 
 #include <algorithm>
 #include <array>
@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "icv/base/rng.hpp"
-#include "noise.hpp"
-#include "render.hpp"
+#include "icv/demo/noise.hpp"
+#include "icv/demo/render.hpp"
 
 namespace icv_demo {
 
