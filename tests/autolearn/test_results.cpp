@@ -1,0 +1,79 @@
+// icv::autolearn::write_results: the results folder and summary.json of a report, written whole
+// or not at all.
+#include <gtest/gtest.h>
+
+#include <icv/autolearn/results.hpp>
+#include <nlohmann/json.hpp>
+
+#include "icv/base/files.hpp"
+#include "tool_runner.hpp"
+
+namespace {
+
+namespace al = icv::autolearn;
+namespace fs = std::filesystem;
+
+al::Report one_failed_attempt() {
+  al::Report report;
+  al::Attempt a;
+  a.index = 1;
+  a.fixation.pixel = {20.5, 10.0};
+  a.fixation.saliency = 0.75f;
+  a.reason = "no stereo matches near the fixation";
+  a.tried = {"features: 0 matches"};
+  report.attempts.push_back(a);
+  report.saliency = cv::Mat1f(6, 8, 0.5f);
+  report.stopped = "nothing salient left";
+  return report;
+}
+
+std::vector<al::View> one_view() {
+  al::View v;
+  v.left = cv::Mat(48, 64, CV_8UC3, cv::Scalar(40, 90, 160));
+  v.right = v.left.clone();
+  return {v};
+}
+
+TEST(AutolearnResults, SummaryListsEveryAttemptAndWhatTheRunWasGiven) {
+  al::Options options;
+  options.objects = 2;
+  const nlohmann::json s =
+      al::summary_json(one_failed_attempt(), options, {"dir:l", "dir:r", {0, 5}}, "2026-01-01T00:00:00Z");
+  EXPECT_EQ(s["left"], "dir:l");
+  EXPECT_EQ(s["right"], "dir:r");
+  EXPECT_EQ(s["frames"], nlohmann::json({0, 5}));
+  EXPECT_EQ(s["objects_asked"], 2);
+  EXPECT_EQ(s["written"], "2026-01-01T00:00:00Z");
+  EXPECT_EQ(s["stopped"], "nothing salient left");
+  ASSERT_EQ(s["objects"].size(), 0u);
+  ASSERT_EQ(s["attempts"].size(), 1u);
+  const auto& a = s["attempts"][0];
+  EXPECT_EQ(a["index"], 1);
+  EXPECT_EQ(a["learned"], false);
+  EXPECT_EQ(a["reason"], "no stereo matches near the fixation");
+  EXPECT_EQ(a["fixation"], nlohmann::json({20.5, 10.0}));
+  EXPECT_FALSE(a.contains("object_box"));  // no segmentation
+}
+
+TEST(AutolearnResults, WritesTheFolderWholeAndLeavesNoTemporaryFolder) {
+  icv_test::TempDir dir;
+  const fs::path out = dir / "learned";
+  const nlohmann::json summary =
+      al::write_results(out, one_failed_attempt(), one_view(), al::Options{}, {"l", "r", {0}});
+  for (const char* file : {"saliency.png", "attention.png", "summary.json"})
+    EXPECT_TRUE(fs::is_regular_file(out / file)) << file;
+  EXPECT_EQ(icv::read_json_file(out / "summary.json"), summary);
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1) << "only the results folder, no temporary one beside it";
+}
+
+TEST(AutolearnResults, AnEmptyFolderIsReplacedByTheResults) {
+  icv_test::TempDir dir;
+  const fs::path out = dir / "learned";
+  fs::create_directory(out);
+  al::write_results(out, one_failed_attempt(), one_view(), al::Options{}, {"l", "r", {0}});
+  EXPECT_TRUE(fs::is_regular_file(out / "summary.json"));
+}
+
+}  // namespace
