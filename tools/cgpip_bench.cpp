@@ -91,27 +91,28 @@ nlohmann::json header(const std::string& kind) {
           {"machine", {{"cores", std::thread::hardware_concurrency()}}}};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  icv_tools::MpiOption mpi(argc, argv);
-  CLI::App app{"Benchmark CGP-IP filters and evolution: scores, speed, baselines, regression gates."};
-  app.require_subcommand(1);
-
-  Outputs score_out, suite_out;
+struct ScoreFlags {
+  Outputs out;
   std::vector<std::string> filters;
-  std::string dataset;
-  icv_bench::ScoreOptions score_options;
-  std::string cache;
+  std::string dataset, cache;
+  icv_bench::ScoreOptions options;
+};
+
+CLI::App* add_score_command(CLI::App& app, ScoreFlags& f) {
   CLI::App* score = app.add_subcommand(
       "score", "Score filters (genome .json, emitted .cpp, plugin .so) on a dataset's test pairs");
-  score->add_option("--filter", filters, "NAME=PATH (repeatable), as icv-run takes them")->required();
-  score->add_option("--dataset", dataset, "The dataset manifest (docs/dataset-manifest.md)")->required();
-  score->add_option("--repeats", score_options.repeats, "Timing rounds over the images (median reported)")
+  score->add_option("--filter", f.filters, "NAME=PATH (repeatable), as icv-run takes them")->required();
+  score->add_option("--dataset", f.dataset, "The dataset manifest (docs/dataset-manifest.md)")->required();
+  score->add_option("--repeats", f.options.repeats, "Timing rounds over the images (median reported)")
       ->check(CLI::Range(1, 1000));
-  score->add_option("--cache", cache, "Compiled-filter cache (as icv-run)");
-  add_outputs(*score, score_out);
+  score->add_option("--cache", f.cache, "Compiled-filter cache (as icv-run)");
+  add_outputs(*score, f.out);
+  return score;
+}
 
+// The suite file and the flags that override its protocol.
+struct SuiteFlags {
+  Outputs out;
   std::string suite_file;
   std::vector<std::string> only;
   std::optional<double> time_budget;
@@ -119,70 +120,93 @@ int main(int argc, char** argv) {
   std::vector<std::uint64_t> seeds;
   std::optional<int> threads;
   bool no_baselines = false;
+};
+
+void add_suite_command(CLI::App& app, SuiteFlags& f, icv_tools::MpiOption& mpi) {
   CLI::App* suite =
       app.add_subcommand("suite", "Run a suite: evolve, prune and score every task, with baselines");
-  suite->add_option("suite", suite_file, "The suite (JSON, docs/cgpip-bench.md)")->required();
-  suite->add_option("--task", only, "Run only this task (repeatable)");
-  suite->add_option("--time-budget", time_budget, "Override the protocol's seconds an evolution")
+  suite->add_option("suite", f.suite_file, "The suite (JSON, docs/cgpip-bench.md)")->required();
+  suite->add_option("--task", f.only, "Run only this task (repeatable)");
+  suite->add_option("--time-budget", f.time_budget, "Override the protocol's seconds an evolution")
       ->check(CLI::Range(0.0, 1e7));
-  suite->add_option("--max-evals", max_evals, "Override: evaluations an evolution (instead of time)")
+  suite->add_option("--max-evals", f.max_evals, "Override: evaluations an evolution (instead of time)")
       ->check(CLI::Range(std::int64_t{0}, INT64_MAX));
-  suite->add_option("--seeds", seeds, "Override the protocol's seeds");
-  suite->add_option("--threads", threads, "Override the protocol's threads (0: all cores)")
+  suite->add_option("--seeds", f.seeds, "Override the protocol's seeds");
+  suite->add_option("--threads", f.threads, "Override the protocol's threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
-  suite->add_flag("--no-baselines", no_baselines, "Skip the baselines");
-  add_outputs(*suite, suite_out);
+  suite->add_flag("--no-baselines", f.no_baselines, "Skip the baselines");
+  add_outputs(*suite, f.out);
   mpi.add_to(*suite);
+}
 
+int run_score(ScoreFlags& f) {
+  check_outputs(f.out);
+  const icv_bench::Gates gates = gates_of(f.out);
+  if (!f.cache.empty()) f.options.compile.cache_dir = f.cache;
+  const cgpip::Manifest m = cgpip::load_manifest(f.dataset);
+  nlohmann::json report = header("score");
+  const auto start = std::chrono::steady_clock::now();
+  report.update(icv_bench::score_filters(f.filters, m, f.dataset, f.options));
+  report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return finish(report, f.out, gates);
+}
+
+void override_protocol(const SuiteFlags& f, icv_bench::Suite& s) {
+  if (f.time_budget) s.protocol.time_budget = *f.time_budget;
+  if (f.max_evals) {
+    s.protocol.max_evals = *f.max_evals;
+    if (!f.time_budget) s.protocol.time_budget = 0.0;
+  }
+  if (s.protocol.time_budget == 0.0 && s.protocol.max_evals < 0) {
+    throw cgpip::InputError("--time-budget 0 needs --max-evals");
+  }
+  if (!f.seeds.empty()) s.protocol.seeds = f.seeds;
+  if (f.threads) s.protocol.threads = *f.threads;
+  if (f.no_baselines) s.protocol.baselines = false;
+}
+
+int run_suite(const SuiteFlags& f, icv_tools::MpiOption& mpi) {
+  mpi.require();
+  icv_bench::Gates gates;
+  icv_bench::Suite s;
+  // Every rank checks; the first failure is told by rank 0 and all exit 2 before any work.
+  mpi.agree([&] {
+    if (mpi.writes()) check_outputs(f.out);
+    gates = gates_of(f.out);
+    s = icv_bench::load_suite(f.suite_file);
+  });
+  override_protocol(f, s);
+  icv_bench::SuiteOptions options;
+  options.only = f.only;
+  options.interrupt = &icv::stop_requested();
+  if (!f.out.quiet && icv_tools::stderr_is_terminal()) {
+    options.progress = [](const std::string& line) { std::cerr << "cgpip-bench: " << line << "\n"; };
+  }
+  // mpirun passes Ctrl-C on to the ranks as SIGTERM.
+  options.group = mpi.group();
+  if (options.group) {
+    icv::install_stop_handler({SIGINT, SIGTERM});
+  } else {
+    icv::install_stop_handler({SIGINT});
+  }
+  if (!mpi.writes()) options.progress = nullptr;
+  nlohmann::json report = header("suite");
+  report.update(icv_bench::run_suite(s, options));
+  // Rank 0 alone writes the report; the gates' outcome is the job's.
+  return mpi.agreed(mpi.writes() ? finish(report, f.out, gates) : icv_tools::kExitOk);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  icv_tools::MpiOption mpi(argc, argv);
+  CLI::App app{"Benchmark CGP-IP filters and evolution: scores, speed, baselines, regression gates."};
+  app.require_subcommand(1);
+  ScoreFlags score_flags;
+  const CLI::App* score = add_score_command(app, score_flags);
+  SuiteFlags suite_flags;
+  add_suite_command(app, suite_flags, mpi);
   return mpi.finish(icv_tools::run_tool("cgpip-bench", app, argc, argv, [&]() -> int {
-    if (score->parsed()) {
-      check_outputs(score_out);
-      const icv_bench::Gates gates = gates_of(score_out);
-      if (!cache.empty()) score_options.compile.cache_dir = cache;
-      const cgpip::Manifest m = cgpip::load_manifest(dataset);
-      nlohmann::json report = header("score");
-      const auto start = std::chrono::steady_clock::now();
-      report.update(icv_bench::score_filters(filters, m, dataset, score_options));
-      report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      return finish(report, score_out, gates);
-    }
-    mpi.require();
-    icv_bench::Gates gates;
-    icv_bench::Suite s;
-    // Every rank checks; the first failure is told by rank 0 and all exit 2 before any work.
-    mpi.agree([&] {
-      if (mpi.writes()) check_outputs(suite_out);
-      gates = gates_of(suite_out);
-      s = icv_bench::load_suite(suite_file);
-    });
-    if (time_budget) s.protocol.time_budget = *time_budget;
-    if (max_evals) {
-      s.protocol.max_evals = *max_evals;
-      if (!time_budget) s.protocol.time_budget = 0.0;
-    }
-    if (s.protocol.time_budget == 0.0 && s.protocol.max_evals < 0) {
-      throw cgpip::InputError("--time-budget 0 needs --max-evals");
-    }
-    if (!seeds.empty()) s.protocol.seeds = seeds;
-    if (threads) s.protocol.threads = *threads;
-    if (no_baselines) s.protocol.baselines = false;
-    icv_bench::SuiteOptions options;
-    options.only = only;
-    options.interrupt = &icv::stop_requested();
-    if (!suite_out.quiet && icv_tools::stderr_is_terminal()) {
-      options.progress = [](const std::string& line) { std::cerr << "cgpip-bench: " << line << "\n"; };
-    }
-    // mpirun passes Ctrl-C on to the ranks as SIGTERM.
-    options.group = mpi.group();
-    if (options.group) {
-      icv::install_stop_handler({SIGINT, SIGTERM});
-    } else {
-      icv::install_stop_handler({SIGINT});
-    }
-    if (!mpi.writes()) options.progress = nullptr;
-    nlohmann::json report = header("suite");
-    report.update(icv_bench::run_suite(s, options));
-    // Rank 0 alone writes the report; the gates' outcome is the job's.
-    return mpi.agreed(mpi.writes() ? finish(report, suite_out, gates) : icv_tools::kExitOk);
+    return score->parsed() ? run_score(score_flags) : run_suite(suite_flags, mpi);
   }));
 }

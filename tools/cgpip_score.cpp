@@ -11,6 +11,26 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The manifest's test (or training) pairs, then the --pair ones.
+std::vector<cgpip::PairPath> pairs_to_score(const std::string& dataset, bool train_split,
+                                            const std::vector<std::string>& pairs_args) {
+  std::vector<cgpip::PairPath> pairs;
+  if (!dataset.empty()) {
+    const cgpip::Manifest m = cgpip::load_manifest(dataset);
+    pairs = train_split ? m.train : m.test;
+    if (pairs.empty())
+      throw cgpip::InputError("'" + dataset + "': the manifest has no " +
+                              (train_split ? "training" : "test") + " pair");
+  }
+  for (const auto& p : pairs_args) pairs.push_back(cgpip::parse_pair_argument(p));
+  if (pairs.empty()) throw cgpip::InputError("nothing to score: give --dataset or --pair IMAGE:MASK");
+  return pairs;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"Score an evolved filter on labelled images: MCC per image and pooled."};
   std::string genome_file, dataset, overlay_dir;
@@ -25,16 +45,7 @@ int main(int argc, char** argv) {
 
   return icv_tools::run_tool("cgpip-score", app, argc, argv, [&]() -> int {
     const cgpip::LoadedGenome genome = cgpip::load_genome(genome_file);
-    std::vector<cgpip::PairPath> pairs;
-    if (!dataset.empty()) {
-      const cgpip::Manifest m = cgpip::load_manifest(dataset);
-      pairs = train_split ? m.train : m.test;
-      if (pairs.empty())
-        throw cgpip::InputError("'" + dataset + "': the manifest has no " +
-                                (train_split ? "training" : "test") + " pair");
-    }
-    for (const auto& p : pairs_args) pairs.push_back(cgpip::parse_pair_argument(p));
-    if (pairs.empty()) throw cgpip::InputError("nothing to score: give --dataset or --pair IMAGE:MASK");
+    const std::vector<cgpip::PairPath> pairs = pairs_to_score(dataset, train_split, pairs_args);
     const auto images = cgpip::load_pairs(pairs, 0);  // scored at their own size, as a user sees them
     if (!overlay_dir.empty()) icv_tools::require_writable_dir(overlay_dir, "--overlay");
 

@@ -135,20 +135,25 @@ void add_common(CLI::App* app, Flags& f) {
       ->capture_default_str();
 }
 
+// The kernel ridge's flags.
+void krr_options(const Flags& f, loc::KrrOptions& krr) {
+  krr.length_scales = parse_numbers(f.krr_length_scales, "--krr-length-scales");
+  krr.ridges = parse_numbers(f.krr_ridges, "--krr-ridges");
+  if (f.krr_folds < 2) throw cgpip::InputError("--krr-folds: at least 2");
+  krr.inner_folds = f.krr_folds;
+  if (f.krr_loss != "huber" && f.krr_loss != "squared")
+    throw cgpip::InputError("--krr-loss '" + f.krr_loss + "': expected huber or squared");
+  krr.huber = f.krr_loss == "huber";
+  krr.seed = f.seed;
+  krr.kernel = loc::krr_kernel_from_string(f.krr_kernel);
+}
+
 loc::LocaliserSpec make_spec(const Flags& f, const MethodName& name) {
   const loc::Method method = name.method;
   loc::LocaliserSpec s;
   s.method = method;
   s.residual = name.residual;
-  s.krr.length_scales = parse_numbers(f.krr_length_scales, "--krr-length-scales");
-  s.krr.ridges = parse_numbers(f.krr_ridges, "--krr-ridges");
-  if (f.krr_folds < 2) throw cgpip::InputError("--krr-folds: at least 2");
-  s.krr.inner_folds = f.krr_folds;
-  if (f.krr_loss != "huber" && f.krr_loss != "squared")
-    throw cgpip::InputError("--krr-loss '" + f.krr_loss + "': expected huber or squared");
-  s.krr.huber = f.krr_loss == "huber";
-  s.krr.seed = f.seed;
-  s.krr.kernel = loc::krr_kernel_from_string(f.krr_kernel);
+  krr_options(f, s.krr);
   if (!f.inputs.empty()) s.inputs = loc::split_names(f.inputs, "--inputs");
   s.targets = loc::split_names(f.targets, "--targets");
   s.training.hidden.clear();
@@ -203,6 +208,27 @@ std::vector<long> groups_of(const loc::Table& t, const Flags& f) {
 }
 
 // Runs cross-validation for each method on the same folds and prints the figures.
+// The out-of-fold predictions: which row, its fold and group, then each method's targets.
+void write_predictions(const std::string& file, const loc::Table& table, const std::vector<int>& folds,
+                       const std::vector<long>& groups, const std::vector<std::string>& names,
+                       const std::vector<Eigen::MatrixXd>& predicted) {
+  Eigen::Index cols = 3;
+  for (const auto& p : predicted) cols += p.cols();
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(table.rows()), cols);
+  for (Eigen::Index r = 0; r < out.rows(); ++r) {
+    const auto i = static_cast<std::size_t>(r);
+    out(r, 0) = static_cast<double>(r);
+    out(r, 1) = folds[i];
+    out(r, 2) = groups.empty() ? static_cast<double>(r) : static_cast<double>(groups[i]);
+  }
+  Eigen::Index at = 3;
+  for (const auto& p : predicted) {
+    out.middleCols(at, p.cols()) = p;
+    at += p.cols();
+  }
+  cgpip::write_file_atomically(file, loc::to_csv(names, out));
+}
+
 int run_cv(const Flags& f, const std::vector<MethodName>& methods) {
   if (!f.predictions.empty()) icv_tools::require_writable_file(f.predictions, "--predictions");
   const loc::Table table = loc::read_csv(f.data);
@@ -238,23 +264,7 @@ int run_cv(const Flags& f, const std::vector<MethodName>& methods) {
     for (const auto& [source, count] : sources) text << " " << source << " " << count;
     text << ")\n";
   }
-  if (!f.predictions.empty()) {
-    Eigen::Index cols = 3;
-    for (const auto& p : predicted) cols += p.cols();
-    Eigen::MatrixXd out(static_cast<Eigen::Index>(table.rows()), cols);
-    for (Eigen::Index r = 0; r < out.rows(); ++r) {
-      const auto i = static_cast<std::size_t>(r);
-      out(r, 0) = static_cast<double>(r);
-      out(r, 1) = folds[i];
-      out(r, 2) = groups.empty() ? static_cast<double>(r) : static_cast<double>(groups[i]);
-    }
-    Eigen::Index at = 3;
-    for (const auto& p : predicted) {
-      out.middleCols(at, p.cols()) = p;
-      at += p.cols();
-    }
-    cgpip::write_file_atomically(f.predictions, loc::to_csv(names, out));
-  }
+  if (!f.predictions.empty()) write_predictions(f.predictions, table, folds, groups, names, predicted);
   if (f.json) {
     std::cout << nlohmann::json{{"data", f.data}, {"folds", f.cv},        {"group", f.group},
                                 {"seed", f.seed}, {"rows", table.rows()}, {"methods", results}}

@@ -125,6 +125,21 @@ Result process(const Flags& f, const sal::Model& model, const std::string& path)
   return r;
 }
 
+// winners.json without its images: the method and its settings.
+nlohmann::json winners_document(const Flags& f) {
+  return {{"format", "icv-saliency-winners"},
+          {"version", 1},
+          {"tool", std::string("icv-saliency ") + cgpip::kVersion},
+          {"method", method_name(f.method)},
+          {"normalisation", f.normalisation == sal::Normalisation::iterative ? "iterative" : "local-maxima"},
+          {"top", f.top},
+          {"max_side", f.max_side},
+          {"centre_prior", f.centre_prior},
+          {"centre_sigma", f.centre_sigma},
+          {"ior_radius", f.ior_radius},
+          {"images", nlohmann::json::array()}};
+}
+
 int run(const Flags& f) {
   if (f.method == Method::centre_gaussian && f.centre_prior > 0.0)
     throw cgpip::InputError("--centre-prior: the centre-gaussian method is the prior already");
@@ -145,18 +160,7 @@ int run(const Flags& f) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   icv_tools::require_writable_dir(f.out, "--out");
-  nlohmann::json doc = {
-      {"format", "icv-saliency-winners"},
-      {"version", 1},
-      {"tool", std::string("icv-saliency ") + cgpip::kVersion},
-      {"method", method_name(f.method)},
-      {"normalisation", f.normalisation == sal::Normalisation::iterative ? "iterative" : "local-maxima"},
-      {"top", f.top},
-      {"max_side", f.max_side},
-      {"centre_prior", f.centre_prior},
-      {"centre_sigma", f.centre_sigma},
-      {"ior_radius", f.ior_radius},
-      {"images", nlohmann::json::array()}};
+  nlohmann::json doc = winners_document(f);
   nlohmann::json maps = nlohmann::json::array();
   for (const auto& r : results) {
     const fs::path map_path = fs::path(f.out) / r.map_file;

@@ -89,11 +89,7 @@ sim::Scene build_scene(const Flags& f) {
   return s;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Simulated iCub stereo recordings with exact ground truth (docs/sim.md)"};
-  Flags f;
+void add_scene_flags(CLI::App& app, Flags& f) {
   app.add_option("--scene", f.scene, "Scene JSON (objects, table, light, cameras, motion, noise)")
       ->check(CLI::ExistingFile);
   app.add_option("--objects", f.objects, "A random scene of N objects (1..12; 4 without --scene)")
@@ -112,6 +108,10 @@ int main(int argc, char** argv) {
   app.add_option("--image-size", f.image_size, "Render at WIDTHxHEIGHT (the cameras are scaled)");
   app.add_option("--antialias", f.antialias, "Colour samples per pixel side, 1..4 (masks: the centre)")
       ->check(CLI::Range(1, 4));
+}
+
+// The errors of the recording: image noise, encoder noise and offsets, clocks.
+void add_noise_flags(CLI::App& app, Flags& f) {
   app.add_option("--pixel-noise", f.pixel_noise, "Gaussian image noise, sigma in 8-bit units")
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--encoder-noise", f.encoder_noise,
@@ -135,6 +135,9 @@ int main(int argc, char** argv) {
                  "Offsets of the 6 reported head joints, degrees, comma-separated");
   app.add_option("--torso-offsets", f.torso_offsets,
                  "Offsets of the 3 reported torso joints (yaw, roll, pitch)");
+}
+
+void add_teacher_flags(CLI::App& app, Flags& f) {
   app.add_option("--teacher", f.teacher, "Teacher mode: write training rows (CSV) for icv-learn-loc");
   app.add_option("--teacher-object", f.teacher_object,
                  "The object the teacher moves (default: the first ball)");
@@ -150,80 +153,109 @@ int main(int argc, char** argv) {
                  "Teacher: blob centres from the mask (centroid) or the object's centre (projected)")
       ->check(CLI::IsMember({"centroid", "projected"}))
       ->capture_default_str();
+}
+
+void add_output_flags(CLI::App& app, Flags& f) {
   app.add_option("--threads", f.threads, "Worker threads (0: all cores); the output does not depend on it")
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
   app.add_flag("--json", f.json, "Print the summary as JSON");
   app.add_flag("--quiet", f.quiet, "No progress on stderr");
+}
 
-  return icv_tools::run_tool("icv-sim", app, argc, argv, [&]() -> int {
-    const auto start = std::chrono::steady_clock::now();
-    const bool teaching = !f.teacher.empty();
-    if (!teaching && (!f.teacher_object.empty() || !f.distance.empty() || f.teacher_noise != 0 ||
-                      app.count("--poses-per-target") > 0 || app.count("--teacher-centres") > 0)) {
-      throw cgpip::InputError(
-          "--teacher-object, --distance, --poses-per-target, --teacher-noise, --teacher-centres: need "
-          "--teacher CSV");
+// The output's options, checked before any work: nothing is written on bad input.
+sim::OutputOptions output_options(const Flags& f) {
+  const bool teaching = !f.teacher.empty();
+  sim::OutputOptions output;
+  output.out = f.out;
+  if (teaching) output.teacher_csv = fs::path(f.teacher);
+  output.teacher_noise_px = f.teacher_noise;
+  output.encoder_rate_hz = f.encoder_rate;
+  output.camera_latency_s = f.camera_latency;
+  if (teaching && f.encoder_rate)
+    throw cgpip::InputError("--encoder-rate: not in teacher mode (its poses jump between frames)");
+  if (f.teacher_centres == "projected") output.teacher_centres = sim::OutputOptions::Centres::projected;
+  sim::check_output(output);
+  return output;
+}
+
+std::optional<sim::TeacherOptions> teacher_options(const Flags& f) {
+  if (f.teacher.empty()) return std::nullopt;
+  sim::TeacherOptions teacher;
+  teacher.object = f.teacher_object;
+  teacher.poses_per_target = f.poses_per_target;
+  if (!f.distance.empty()) {
+    const auto d = numbers(f.distance, "--distance", 2);
+    teacher.min_distance = d[0];
+    teacher.max_distance = d[1];
+  }
+  return teacher;
+}
+
+void print_summary(const Flags& f, const sim::Simulator& simulator, const sim::OutputSummary& summary,
+                   double seconds) {
+  const bool teaching = !f.teacher.empty();
+  const sim::Scene& s = simulator.scene();
+  if (f.json) {
+    nlohmann::json objects = nlohmann::json::array();
+    for (std::size_t k = 0; k < s.objects.size(); ++k) {
+      objects.push_back({{"name", s.objects[k].name},
+                         {"kind", sim::to_string(s.objects[k].kind)},
+                         {"frames_seen_by_both_eyes", summary.frames_seen[k]}});
     }
-    sim::OutputOptions output;
-    output.out = f.out;
-    if (teaching) output.teacher_csv = fs::path(f.teacher);
-    output.teacher_noise_px = f.teacher_noise;
-    output.encoder_rate_hz = f.encoder_rate;
-    output.camera_latency_s = f.camera_latency;
-    if (teaching && f.encoder_rate)
-      throw cgpip::InputError("--encoder-rate: not in teacher mode (its poses jump between frames)");
-    if (f.teacher_centres == "projected") output.teacher_centres = sim::OutputOptions::Centres::projected;
-    sim::check_output(output);  // before any work: nothing is written on bad input
-    std::unique_ptr<tbb::global_control> threads;
-    if (f.threads > 0) {
-      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      static_cast<std::size_t>(f.threads));
+    nlohmann::json j{{"out", f.out},       {"frames", summary.frames}, {"objects", objects},
+                     {"width", s.width()}, {"height", s.height()},     {"seconds", seconds}};
+    if (teaching) j["teacher"] = {{"csv", f.teacher}, {"rows", summary.teacher_rows}};
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "icv-sim: " << summary.frames << " frames of " << s.width() << "x" << s.height() << ", "
+              << s.objects.size() << " objects, written to " << f.out;
+    if (teaching) std::cout << "; " << summary.teacher_rows << " teacher rows in " << f.teacher;
+    std::cout << " (" << std::fixed << std::setprecision(1) << seconds << " s)\n";
+    for (std::size_t k = 0; k < s.objects.size(); ++k) {
+      std::cout << "  " << s.objects[k].name << ": seen by both eyes in " << summary.frames_seen[k]
+                << " frames\n";
     }
-    sim::Scene scene = build_scene(f);
-    std::optional<sim::TeacherOptions> teacher;
-    if (teaching) {
-      teacher = sim::TeacherOptions{};
-      teacher->object = f.teacher_object;
-      teacher->poses_per_target = f.poses_per_target;
-      if (!f.distance.empty()) {
-        const auto d = numbers(f.distance, "--distance", 2);
-        teacher->min_distance = d[0];
-        teacher->max_distance = d[1];
-      }
-    }
-    const sim::Simulator simulator(std::move(scene), f.frames, f.seed, teacher);
-    const bool progress = !f.quiet && icv_tools::stderr_is_terminal();
-    if (progress) {
-      output.progress = [](int done, int total) {
-        std::cerr << "\ricv-sim: frame " << done << " / " << total << std::flush;
-        if (done == total) std::cerr << "\n";
-      };
-    }
-    const sim::OutputSummary summary = sim::write_output(simulator, output);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const sim::Scene& s = simulator.scene();
-    if (f.json) {
-      nlohmann::json objects = nlohmann::json::array();
-      for (std::size_t k = 0; k < s.objects.size(); ++k) {
-        objects.push_back({{"name", s.objects[k].name},
-                           {"kind", sim::to_string(s.objects[k].kind)},
-                           {"frames_seen_by_both_eyes", summary.frames_seen[k]}});
-      }
-      nlohmann::json j{{"out", f.out},       {"frames", summary.frames}, {"objects", objects},
-                       {"width", s.width()}, {"height", s.height()},     {"seconds", seconds}};
-      if (teaching) j["teacher"] = {{"csv", f.teacher}, {"rows", summary.teacher_rows}};
-      std::cout << j.dump() << "\n";
-    } else {
-      std::cout << "icv-sim: " << summary.frames << " frames of " << s.width() << "x" << s.height() << ", "
-                << s.objects.size() << " objects, written to " << f.out;
-      if (teaching) std::cout << "; " << summary.teacher_rows << " teacher rows in " << f.teacher;
-      std::cout << " (" << std::fixed << std::setprecision(1) << seconds << " s)\n";
-      for (std::size_t k = 0; k < s.objects.size(); ++k) {
-        std::cout << "  " << s.objects[k].name << ": seen by both eyes in " << summary.frames_seen[k]
-                  << " frames\n";
-      }
-    }
-    return icv_tools::kExitOk;
-  });
+  }
+}
+
+int run(const CLI::App& app, const Flags& f) {
+  const auto start = std::chrono::steady_clock::now();
+  const bool teaching = !f.teacher.empty();
+  if (!teaching && (!f.teacher_object.empty() || !f.distance.empty() || f.teacher_noise != 0 ||
+                    app.count("--poses-per-target") > 0 || app.count("--teacher-centres") > 0)) {
+    throw cgpip::InputError(
+        "--teacher-object, --distance, --poses-per-target, --teacher-noise, --teacher-centres: need "
+        "--teacher CSV");
+  }
+  sim::OutputOptions output = output_options(f);
+  std::unique_ptr<tbb::global_control> threads;
+  if (f.threads > 0) {
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    static_cast<std::size_t>(f.threads));
+  }
+  sim::Scene scene = build_scene(f);
+  const sim::Simulator simulator(std::move(scene), f.frames, f.seed, teacher_options(f));
+  if (!f.quiet && icv_tools::stderr_is_terminal()) {
+    output.progress = [](int done, int total) {
+      std::cerr << "\ricv-sim: frame " << done << " / " << total << std::flush;
+      if (done == total) std::cerr << "\n";
+    };
+  }
+  const sim::OutputSummary summary = sim::write_output(simulator, output);
+  print_summary(f, simulator, summary,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  return icv_tools::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Simulated iCub stereo recordings with exact ground truth (docs/sim.md)"};
+  Flags f;
+  add_scene_flags(app, f);
+  add_noise_flags(app, f);
+  add_teacher_flags(app, f);
+  add_output_flags(app, f);
+  return icv_tools::run_tool("icv-sim", app, argc, argv, [&] { return run(app, f); });
 }
