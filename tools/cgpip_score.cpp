@@ -6,10 +6,30 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cgpip/evaluate.hpp"
+#include "cgpip/overlay.hpp"
 #include "common/cli.hpp"
-#include "common/overlay.hpp"
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// The manifest's test (or training) pairs, then the --pair ones.
+std::vector<cgpip::PairPath> pairs_to_score(const std::string& dataset, bool train_split,
+                                            const std::vector<std::string>& pairs_args) {
+  std::vector<cgpip::PairPath> pairs;
+  if (!dataset.empty()) {
+    const cgpip::Manifest m = cgpip::load_manifest(dataset);
+    pairs = train_split ? m.train : m.test;
+    if (pairs.empty())
+      throw cgpip::InputError("'" + dataset + "': the manifest has no " +
+                              (train_split ? "training" : "test") + " pair");
+  }
+  for (const auto& p : pairs_args) pairs.push_back(cgpip::parse_pair_argument(p));
+  if (pairs.empty()) throw cgpip::InputError("nothing to score: give --dataset or --pair IMAGE:MASK");
+  return pairs;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Score an evolved filter on labelled images: MCC per image and pooled."};
@@ -25,16 +45,7 @@ int main(int argc, char** argv) {
 
   return icv_tools::run_tool("cgpip-score", app, argc, argv, [&]() -> int {
     const cgpip::LoadedGenome genome = cgpip::load_genome(genome_file);
-    std::vector<cgpip::PairPath> pairs;
-    if (!dataset.empty()) {
-      const cgpip::Manifest m = cgpip::load_manifest(dataset);
-      pairs = train_split ? m.train : m.test;
-      if (pairs.empty())
-        throw cgpip::InputError("'" + dataset + "': the manifest has no " +
-                                (train_split ? "training" : "test") + " pair");
-    }
-    for (const auto& p : pairs_args) pairs.push_back(cgpip::parse_pair_argument(p));
-    if (pairs.empty()) throw cgpip::InputError("nothing to score: give --dataset or --pair IMAGE:MASK");
+    const std::vector<cgpip::PairPath> pairs = pairs_to_score(dataset, train_split, pairs_args);
     const auto images = cgpip::load_pairs(pairs, 0);  // scored at their own size, as a user sees them
     if (!overlay_dir.empty()) icv_tools::require_writable_dir(overlay_dir, "--overlay");
 
@@ -51,7 +62,7 @@ int main(int argc, char** argv) {
                            {"tn", c.tn},
                            {"fn", c.fn}});
       if (!overlay_dir.empty()) {
-        const cv::Mat overlay = icv_tools::red_overlay(li.image, mask);
+        const cv::Mat overlay = cgpip::red_overlay(li.image, mask);
         cgpip::write_image_atomically(
             fs::path(overlay_dir) / (fs::path(li.name).stem().string() + "_overlay.png"), overlay);
       }

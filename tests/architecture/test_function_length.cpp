@@ -103,12 +103,8 @@ TEST(FunctionLength, LibraryFunctionsAreAtMost100LinesOrSayWhy) {
                              << joined(found);
 }
 
-// Off until issue 18's tools step has thinned the tools' mains: then set it to true.
-constexpr bool kToolRuleEnabled = false;
-
 TEST(FunctionLength, ToolFunctionsAreAtMost60Lines) {
   const auto found = too_long(sources_under({"tools"}), true);
-  if (!kToolRuleEnabled) GTEST_SKIP() << "enabled after issue 18's tools step; long now:\n" << joined(found);
   EXPECT_TRUE(found.empty()) << "tools are flag parsing and one call; move the logic into a library:\n"
                              << joined(found);
 }
