@@ -62,6 +62,7 @@ endif()
 
 configure_file(cgpip/include/cgpip/version.hpp.in ${CMAKE_BINARY_DIR}/generated/cgpip/version.hpp @ONLY)
 
+include(cmake/icv_library.cmake)
 add_subdirectory(base)
 add_subdirectory(cgpip)
 add_subdirectory(hardware)

@@ -1,7 +1,7 @@
 # icv_hardware: frame sources (image folders, videos, yarpdatadumper recordings, live cameras and stream
 # URLs), stereo pairing, real-time pacing, a dataDumper writer and the YARP wire codec (src/yarp).
 # Knows nothing of filters: it must not depend on cgpip or the runtime.
-add_library(icv_hardware
+icv_library(icv_hardware hardware
   src/natural_sort.cpp
   src/image_file.cpp
   src/open_source.cpp
@@ -28,11 +28,6 @@ add_library(icv_hardware
   src/yarp/image_source.cpp
   src/yarp/encoder_reader.cpp
   src/yarp/rpc_client.cpp)
-add_library(icvision::hardware ALIAS icv_hardware)
-set_target_properties(icv_hardware PROPERTIES EXPORT_NAME hardware)
-target_include_directories(icv_hardware PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
 target_include_directories(icv_hardware SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(icv_hardware PUBLIC opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
   Threads::Threads)

@@ -94,8 +94,9 @@ Pooling pooling_from_string(const std::string& text, const std::string& flag) {
 
 void validate(const HoldoutConfig& h) {
   if (!(h.share == 0.0 || (h.share > 0.0 && h.share <= 0.5)))
-    throw InputError("--holdout must be 0 or in (0, 0.5]");
-  if (h.tile < 4 || h.tile > 4096) throw InputError("--holdout-tile must be in [4, 4096] pixels");
+    throw icv::SettingError({icv::Setting{"holdout"}, " must be 0 or in (0, 0.5]"});
+  if (h.tile < 4 || h.tile > 4096)
+    throw icv::SettingError({icv::Setting{"holdout_tile"}, " must be in [4, 4096] pixels"});
 }
 
 cv::Mat holdout_tiles(cv::Size size, const HoldoutConfig& holdout, std::uint64_t seed) {

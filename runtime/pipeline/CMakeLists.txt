@@ -1,12 +1,6 @@
 # icv_pipeline: what runs filters on streams: loading and compiling filters, blobs, the per-frame
 # pipeline, its stages and sinks.
-file(GLOB ICV_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(icv_pipeline ${ICV_PIPELINE_SOURCES})
-add_library(icvision::pipeline ALIAS icv_pipeline)
-set_target_properties(icv_pipeline PROPERTIES EXPORT_NAME pipeline)
-target_include_directories(icv_pipeline PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
+icv_library(icv_pipeline pipeline)
 target_link_libraries(icv_pipeline PUBLIC icv_runtime icv_hardware icv_geometry icv_localisation icv_world icv_saliency TBB::tbb
   PRIVATE ${CMAKE_DL_LIBS})
 

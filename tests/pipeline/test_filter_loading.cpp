@@ -122,7 +122,7 @@ TEST(FilterLoading, NamedSpecsAndTheirErrors) {
   try {
     icv::load_named_filter("blue=" + (dir / "none.so"), options);
   } catch (const cgpip::InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("--filter blue: ", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("filter blue: ", 0), 0u) << e.what();
   }
 }
 

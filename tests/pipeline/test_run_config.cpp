@@ -137,10 +137,15 @@ TEST(RunConfig, BadValuesAreInputErrorsNamingTheValue) {
   // A tool whose flags are the settings' labels names its flags.
   EXPECT_EQ(error([](icv::RunConfig& c) {
               c.flag_prefix = "--";
+              c.world = "w.jsonl";
+            }),
+            "--world needs --localiser (positions to model)");
+  // Found later, by the gaze sink: a SettingError, which the tool names by its flag.
+  EXPECT_EQ(error([](icv::RunConfig& c) {
               c.gaze = "g.jsonl";
               c.gaze_track = "cup";
             }),
-            "--gaze-track cup: no filter of that name");
+            "gaze-track cup: no filter of that name");
   EXPECT_EQ(error_of([] { icv::parse_working_range("0.5,0.1", "working-range"); }),
             "working-range '0.5,0.1': expected MIN,MAX metres with 0 < MIN <= MAX, or off");
   EXPECT_EQ(error_of([] { icv::parse_working_range("0.1,2x", "--working-range"); }),

@@ -98,12 +98,13 @@ std::unique_ptr<Filter> load_plugin(const fs::path& so_file, const std::string& 
 NamedFilter load_named_filter(const std::string& spec, const CompileOptions& options) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
-    throw icv::InputError("--filter " + spec + ": expected NAME=PATH");
+    throw icv::SettingError({icv::Setting{"filter"}, " " + spec + ": expected NAME=PATH"});
   }
   NamedFilter named{spec.substr(0, eq), spec.substr(eq + 1), nullptr, {}};
   for (const char c : named.name) {
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') {
-      throw icv::InputError("--filter " + spec + ": the name may hold letters, digits, '_', '-', '.'");
+      throw icv::SettingError(
+          {icv::Setting{"filter"}, " " + spec + ": the name may hold letters, digits, '_', '-', '.'"});
     }
   }
   try {
@@ -118,7 +119,7 @@ NamedFilter load_named_filter(const std::string& spec, const CompileOptions& opt
       throw icv::InputError(named.path.string() + ": unknown filter type (expected .json, .cpp or .so)");
     }
   } catch (const icv::InputError& e) {
-    throw icv::InputError("--filter " + named.name + ": " + e.what());
+    throw icv::SettingError({icv::Setting{"filter"}, " " + named.name + ": " + e.what()});
   }
   return named;
 }

@@ -26,10 +26,11 @@ std::pair<std::string, std::string> gaze_port_names(const std::string& base) {
 }
 
 GazePublisher make_gaze_publisher(const GazePortOptions& options) {
-  const std::string what = "--gaze-port yarp:" + options.base;
+  const std::string what = options.label + " yarp:" + options.base;
   if (options.yarp_version != 3 && options.yarp_version != 4)
     throw icv::InputError(what + ": YARP version " + std::to_string(options.yarp_version) + " (3 or 4)");
-  if (!(options.depth_m > 0.0)) throw icv::InputError("--gaze-depth: must be > 0 (metres)");
+  if (!(options.depth_m > 0.0))
+    throw icv::SettingError({icv::Setting{"gaze-depth"}, ": must be > 0 (metres)"});
   struct Ports {
     std::unique_ptr<y::Port> xd, mono;
     y::TagSet tags;

@@ -26,7 +26,8 @@ class GazeSink final : public Sink {
     if (!config_.track.empty()) {
       const auto it = std::find(config_.filter_names.begin(), config_.filter_names.end(), config_.track);
       if (it == config_.filter_names.end())
-        throw icv::InputError("--gaze-track " + config_.track + ": no filter of that name");
+        throw icv::SettingError(
+            {icv::Setting{"gaze-track"}, " " + config_.track + ": no filter of that name"});
       track_index_ = static_cast<std::size_t>(it - config_.filter_names.begin());
     }
     if (!config_.file.empty()) writer_.emplace(config_.file);

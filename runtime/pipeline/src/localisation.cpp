@@ -33,14 +33,17 @@ ObjectPosition position_at(double x, double y, double z, std::string frame, std:
 }  // namespace
 
 void check_encoders(const LocalisationConfig& config) {
-  if (!config.head) throw icv::InputError("--encoders: the head's encoder recording is needed");
+  if (!config.head)
+    throw icv::SettingError({icv::Setting{"encoders"}, ": the head's encoder recording is needed"});
   if (config.head->width() != 6) {
-    throw icv::InputError("--encoders: the head recording has " + std::to_string(config.head->width()) +
-                          " values a reading, the iCub head has 6 joints");
+    throw icv::SettingError({icv::Setting{"encoders"}, ": the head recording has " +
+                                                           std::to_string(config.head->width()) +
+                                                           " values a reading, the iCub head has 6 joints"});
   }
   if (config.torso && config.torso->width() != 3) {
-    throw icv::InputError("--encoders: the torso recording has " + std::to_string(config.torso->width()) +
-                          " values a reading, the iCub torso has 3 joints");
+    throw icv::SettingError({icv::Setting{"encoders"}, ": the torso recording has " +
+                                                           std::to_string(config.torso->width()) +
+                                                           " values a reading, the iCub torso has 3 joints"});
   }
 }
 

@@ -14,7 +14,7 @@ class YarpPublishSink final : public Sink {
  public:
   YarpPublishSink(const YarpPublishOptions& options, std::vector<std::string> names)
       : names_(std::move(names)) {
-    const std::string what = "--publish yarp:" + options.port;
+    const std::string what = options.label + " yarp:" + options.port;
     if (options.yarp_version != 3 && options.yarp_version != 4) {
       throw icv::InputError(what + ": YARP version " + std::to_string(options.yarp_version) + " (3 or 4)");
     }

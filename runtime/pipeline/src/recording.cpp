@@ -26,7 +26,8 @@ class MasksSink final : public Sink {
       for (const auto& d : per_eye) {
         std::error_code ec;
         fs::create_directories(d, ec);
-        if (!fs::is_directory(d)) throw icv::InputError("--masks: cannot create " + d.string());
+        if (!fs::is_directory(d))
+          throw icv::SettingError({icv::Setting{"masks"}, ": cannot create " + d.string()});
       }
       dirs_.push_back(std::move(per_eye));
     }
@@ -66,7 +67,8 @@ class RecordSink final : public Sink {
       : names_(std::move(names)) {
     std::error_code ec;
     fs::create_directory(dir, ec);
-    if (!fs::is_directory(dir)) throw icv::InputError("--record: cannot create " + dir.string());
+    if (!fs::is_directory(dir))
+      throw icv::SettingError({icv::Setting{"record"}, ": cannot create " + dir.string()});
     try {
       for (const auto& eye : eyes) {
         eyes_.push_back(std::make_unique<hw::DataDumperWriter>(dir / eye, hw::DataDumperWriter::Type::Image,
@@ -75,7 +77,7 @@ class RecordSink final : public Sink {
       detections_ = std::make_unique<hw::DataDumperWriter>(
           dir / "detections", hw::DataDumperWriter::Type::Bottle, "/icv-run/detections:o");
     } catch (const hw::SourceError& e) {
-      throw icv::InputError(std::string("--record: ") + e.what());
+      throw icv::SettingError({icv::Setting{"record"}, std::string(": ") + e.what()});
     }
   }
   std::string name() const override { return "record"; }

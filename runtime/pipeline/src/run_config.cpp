@@ -121,7 +121,8 @@ std::unique_ptr<Sink> publish_sink(const RunConfig& c, const std::vector<std::st
     throw InputError(c.label("publish") + " '" + c.publish +
                      "': expected yarp:/PORT, e.g. yarp:/icv/detections:o");
   }
-  return make_yarp_publish_sink({c.publish.substr(5), c.yarp_server, c.yarp_version, user_log(c)}, names);
+  return make_yarp_publish_sink(
+      {c.publish.substr(5), c.yarp_server, c.yarp_version, user_log(c), c.label("publish")}, names);
 }
 
 // The output files, and who gets stdout; nothing is made yet.

@@ -98,8 +98,8 @@ std::unique_ptr<Sink> make_gaze(const RunConfig& c, bool stereo, const std::vect
     if (c.gaze_port.rfind("yarp:/", 0) != 0 || c.gaze_port.size() < 7)
       throw InputError(c.label("gaze-port") + " '" + c.gaze_port +
                        "': expected yarp:/PORT, e.g. yarp:/icv/gaze");
-    gaze.publish =
-        make_gaze_publisher({c.gaze_port.substr(5), c.yarp_server, c.yarp_version, c.gaze_depth, log});
+    gaze.publish = make_gaze_publisher(
+        {c.gaze_port.substr(5), c.yarp_server, c.yarp_version, c.gaze_depth, log, c.label("gaze-port")});
   }
   return make_gaze_sink(std::move(gaze));
 }

@@ -23,6 +23,7 @@ struct GazePortOptions {
   int yarp_version = 3;  // Bottle tags
   double depth_m = 1.0;  // z of pixel-only targets (what IGazeControl::lookAtMonoPixel assumes)
   std::function<void(const std::string&)> log;
+  std::string label = "gaze-port";  // what messages call the port setting (icv-run: its flag)
 };
 
 struct GazeCommand {

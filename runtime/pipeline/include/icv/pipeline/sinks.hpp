@@ -55,6 +55,7 @@ struct YarpPublishOptions {
   std::string server;    // the name server, "HOST:PORT"; empty: yarp.conf, else 127.0.0.1:10000
   int yarp_version = 3;  // 3 or 4 (Bottle tags)
   std::function<void(const std::string&)> log;  // readers coming and going, failures
+  std::string label = "publish";                // what messages call the setting (icv-run: its flag)
 };
 // Registers the port at once; throws icv::InputError naming it when that fails.
 std::unique_ptr<Sink> make_yarp_publish_sink(const YarpPublishOptions& options,
