@@ -6,31 +6,27 @@ namespace icv {
 
 namespace {
 
-std::string own_names(const std::vector<SettingError::Part>& parts) {
+std::string render(const std::vector<SettingError::Part>& parts,
+                   const std::function<std::string(const std::string&)>& name) {
   std::string text;
   for (const auto& part : parts) {
-    if (const auto* s = std::get_if<Setting>(&part))
-      text += s->name;
-    else
-      text += std::get<std::string>(part);
-  }
-  return text;
-}
-
-}  // namespace
-
-SettingError::SettingError(std::vector<Part> parts)
-    : InputError(own_names(parts)), parts_(std::move(parts)) {}
-
-std::string SettingError::naming(const std::function<std::string(const std::string&)>& name) const {
-  std::string text;
-  for (const auto& part : parts_) {
     if (const auto* s = std::get_if<Setting>(&part))
       text += name(s->name);
     else
       text += std::get<std::string>(part);
   }
   return text;
+}
+
+std::string own_name(const std::string& setting) { return setting; }
+
+}  // namespace
+
+SettingError::SettingError(std::vector<Part> parts)
+    : InputError(render(parts, own_name)), parts_(std::move(parts)) {}
+
+std::string SettingError::naming(const std::function<std::string(const std::string&)>& name) const {
+  return render(parts_, name);
 }
 
 SettingError SettingError::prefixed(const std::string& text) const {

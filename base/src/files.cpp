@@ -73,4 +73,22 @@ void write_image_atomically(const fs::path& file, const cv::Mat& image) {
   write_file_atomically(file, std::string(buffer.begin(), buffer.end()));
 }
 
+AtomicFolder::AtomicFolder(const fs::path& target, const std::string& tag)
+    : target_(target),
+      temp_(target.parent_path() /
+            ("." + target.filename().string() + "." + tag + "-" + std::to_string(::getpid()))) {
+  fs::remove_all(temp_);  // left by a killed run of the same process id
+  fs::create_directories(temp_);
+}
+
+AtomicFolder::~AtomicFolder() {
+  std::error_code ignored;
+  if (!committed_) fs::remove_all(temp_, ignored);
+}
+
+void AtomicFolder::commit() {
+  fs::rename(temp_, target_);  // an empty folder at the target is replaced (rename(2))
+  committed_ = true;
+}
+
 }  // namespace icv

@@ -1,7 +1,6 @@
 #include "icv/sim/output.hpp"
 
 #include <tbb/parallel_pipeline.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <charconv>
@@ -98,27 +97,6 @@ struct Prepared {
   int frame = 0;
   SimFrame sim;
   std::vector<std::array<std::vector<uchar>, 2>> masks;  // per object, per eye: PNG bytes
-};
-
-// The temporary output folder: removed unless it was renamed into place.
-class TempFolder {
- public:
-  explicit TempFolder(fs::path path) : path_(std::move(path)) { fs::create_directory(path_); }
-  ~TempFolder() {
-    std::error_code ec;
-    if (!committed_) fs::remove_all(path_, ec);
-  }
-  TempFolder(const TempFolder&) = delete;
-  TempFolder& operator=(const TempFolder&) = delete;
-  const fs::path& path() const { return path_; }
-  void commit(const fs::path& to) {
-    fs::rename(path_, to);  // an empty folder at `to` is replaced (rename(2))
-    committed_ = true;
-  }
-
- private:
-  fs::path path_;
-  bool committed_ = false;
 };
 
 // The folder a path names: absolute, without "." or ".." parts or a trailing slash ("sim/" is sim).
@@ -397,8 +375,7 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
   check_output(options);
   const Scene& scene = sim.scene();
   const fs::path out = folder_of(options.out);
-  TempFolder temp(out.parent_path() /
-                  ("." + out.filename().string() + ".icv-sim-" + std::to_string(::getpid())));
+  icv::AtomicFolder temp(out, "icv-sim");
   const fs::path& dir = temp.path();
   OutputSummary summary;
   summary.frames = sim.frames();
@@ -419,7 +396,7 @@ OutputSummary write_output(const Simulator& sim, const OutputOptions& options) {
   for (const char* folder : {"head", "torso"}) restamp_info_log(dir / folder, sim.stamp(0), last);
   std::ofstream(dir / "icubEyes.ini", std::ios::binary) << icub_eyes_ini(scene.cameras);
   std::ofstream(dir / "scene.json", std::ios::binary) << run_scene_json(sim, options).dump(2) << "\n";
-  temp.commit(out);
+  temp.commit();
   if (options.teacher_csv) icv::write_file_atomically(*options.teacher_csv, csv);
   return summary;
 }

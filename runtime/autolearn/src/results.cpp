@@ -1,7 +1,5 @@
 #include "icv/autolearn/results.hpp"
 
-#include <unistd.h>
-
 #include <icv/codegen/emit.hpp>
 #include <icv/saliency/maps.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -160,26 +158,17 @@ Json summary_json(const Report& report, const Options& options, const RunDescrip
 Json write_results(const fs::path& out, const Report& report, const std::vector<View>& views,
                    const Options& options, const RunDescription& run) {
   const View& view = views.front();
-  const fs::path tmp =
-      out.parent_path() / ("." + out.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
-    cv::imwrite((tmp / "saliency.png").string(),
-                saliency::to_8bit(saliency::resize_map(report.saliency, view.left.size())));
-    cv::imwrite((tmp / "attention.png").string(), attention_picture(view.left, report));
-    for (const auto& object : report.objects)
-      write_object(tmp / object.name, object, attempt_of(report, object), view.left, options);
-    const Json summary = summary_json(report, options, run, icv::utc_timestamp());
-    icv::write_file_atomically(tmp / "summary.json", summary.dump(2) + "\n");
-    if (fs::exists(out)) fs::remove(out);  // an empty folder, checked by the caller
-    fs::rename(tmp, out);
-    return summary;
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(tmp, ignored);
-    throw;
-  }
+  icv::AtomicFolder folder(out, "tmp");
+  const fs::path& tmp = folder.path();
+  cv::imwrite((tmp / "saliency.png").string(),
+              saliency::to_8bit(saliency::resize_map(report.saliency, view.left.size())));
+  cv::imwrite((tmp / "attention.png").string(), attention_picture(view.left, report));
+  for (const auto& object : report.objects)
+    write_object(tmp / object.name, object, attempt_of(report, object), view.left, options);
+  const Json summary = summary_json(report, options, run, icv::utc_timestamp());
+  icv::write_file_atomically(tmp / "summary.json", summary.dump(2) + "\n");
+  folder.commit();  // replaces an empty folder, checked by the caller
+  return summary;
 }
 
 }  // namespace icv::autolearn

@@ -25,4 +25,22 @@ void write_file_atomically(const std::filesystem::path& file, const std::string&
 // Encodes an image (format from the extension) and writes it atomically. Throws InputError.
 void write_image_atomically(const std::filesystem::path& file, const cv::Mat& image);
 
+// A folder written whole or not at all: the content goes into a temporary folder beside `target`
+// (".NAME.TAG-PID"), which commit() renames into place, replacing an empty folder there; without
+// commit() the temporary folder is removed. Throws std::filesystem::filesystem_error.
+class AtomicFolder {
+ public:
+  AtomicFolder(const std::filesystem::path& target, const std::string& tag);
+  ~AtomicFolder();
+  AtomicFolder(const AtomicFolder&) = delete;
+  AtomicFolder& operator=(const AtomicFolder&) = delete;
+
+  const std::filesystem::path& path() const { return temp_; }
+  void commit();
+
+ private:
+  std::filesystem::path target_, temp_;
+  bool committed_ = false;
+};
+
 }  // namespace icv
