@@ -8,6 +8,7 @@
 #include <cstring>
 #include <opencv2/core.hpp>
 #include <random>
+#include <span>
 #include <string>
 
 #include "cgpip/functions.hpp"
@@ -35,9 +36,11 @@ cv::Mat random_image(std::mt19937& rng, cv::Size size, int kind) {
   std::uniform_real_distribution<float> small(-300.0f, 300.0f), huge(-kLimit, kLimit);
   std::uniform_int_distribution<int> pick(0, 9);
   const float special[] = {0.0f, -0.0f, kLimit, -kLimit, 1e-40f, -1e-40f, 255.0f, 87.0f, -87.0f, 1.0f};
-  m.forEach<float>([&](float& v, const int*) {
-    v = kind == 0 ? small(rng) : (kind == 1 ? huge(rng) : special[pick(rng)]);
-  });
+  // A plain loop: forEach runs in parallel, and one engine shared by threads is a data race
+  // (and a different image on every run).
+  for (int r = 0; r < m.rows; ++r)
+    for (float& v : std::span(m.ptr<float>(r), static_cast<std::size_t>(m.cols)))
+      v = kind == 0 ? small(rng) : (kind == 1 ? huge(rng) : special[pick(rng)]);
   return m;
 }
 
