@@ -2,12 +2,20 @@
 #include "icv/mpi/session.hpp"
 
 #include <mpi.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <array>
 #include <cgpip/dataset.hpp>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <vector>
+
+#include "peer_watch.hpp"
 
 namespace icv::mpi {
 
@@ -58,11 +66,43 @@ class Communicator {
   MPI_Comm comm_ = MPI_COMM_NULL;
 };
 
+// Where a rank runs: its host and PID namespace (two containers may share a host name) and its pid.
+struct Whereabouts {
+  std::array<char, 256> host{};
+  unsigned long long pid_namespace = 0;
+  long long pid = 0;
+};
+
+Whereabouts whereabouts() {
+  Whereabouts w;
+  gethostname(w.host.data(), w.host.size() - 1);
+  struct stat ns {};
+  if (stat("/proc/self/ns/pid", &ns) == 0) w.pid_namespace = static_cast<unsigned long long>(ns.st_ino);
+  w.pid = static_cast<long long>(getpid());
+  return w;
+}
+
+// The ranks on this rank's host, this one included (one all-gather at start, not in the traffic).
+std::vector<LocalRank> local_ranks(MPI_Comm comm, int size) {
+  const Whereabouts mine = whereabouts();
+  std::vector<Whereabouts> all(static_cast<std::size_t>(size));
+  check(MPI_Allgather(&mine, sizeof mine, MPI_BYTE, all.data(), sizeof mine, MPI_BYTE, comm), "Allgather");
+  std::vector<LocalRank> local;
+  for (int r = 0; r < size; ++r) {
+    const Whereabouts& w = all[static_cast<std::size_t>(r)];
+    if (std::strcmp(w.host.data(), mine.host.data()) == 0 && w.pid_namespace == mine.pid_namespace)
+      local.push_back({r, w.pid});
+  }
+  return local;
+}
+
 class MpiSession final : public Session {
  public:
   MpiSession(int& argc, char**& argv) : environment_(argc, argv) {
     check(MPI_Comm_rank(comm_.get(), &rank_), "Comm_rank");
     check(MPI_Comm_size(comm_.get(), &size_), "Comm_size");
+    const std::string tool = argc > 0 ? std::filesystem::path(argv[0]).filename().string() : "icv";
+    watch_.emplace(tool, rank_, local_ranks(comm_.get(), size_));
   }
   int rank() const override { return rank_; }
   int size() const override { return size_; }
@@ -111,6 +151,7 @@ class MpiSession final : public Session {
   long long bytes_sent_ = 0;
   long long collectives_ = 0;
   double seconds_ = 0.0;
+  std::optional<PeerWatch> watch_;  // last in, first out: stopped before MPI_Finalize
 };
 
 }  // namespace

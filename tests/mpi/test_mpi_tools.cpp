@@ -127,23 +127,32 @@ TEST_F(Mpi, BadFlagsAndInputsAreOneLineFromRankZeroAndExitTwo) {
   }
 }
 
-// The job is started in the background; once the first checkpoint is written (the search is
-// under way), `action` is run with $MP, mpirun's pid; the script exits with mpirun's status.
+// The job is started in the background, its stderr to `errors`; once the first checkpoint is
+// written (the search is under way), `action` is run with $MP, mpirun's pid; the script exits with
+// mpirun's status.
 std::string background_run(const std::string& command, const std::string& checkpoint,
-                           const std::string& action) {
-  return command + " >/dev/null 2>&1 &\nMP=$!\n" + "while [ ! -s " + q(checkpoint) +
+                           const std::string& action, const std::string& errors = "/dev/null") {
+  return command + " >/dev/null 2>" + q(errors) + " &\nMP=$!\n" + "while [ ! -s " + q(checkpoint) +
          " ] && kill -0 $MP 2>/dev/null; do sleep 0.05; done\n" + action + "\nwait $MP\nexit $?\n";
 }
 
-TEST_F(Mpi, AKilledRankEndsTheJobNonZeroWithoutOutput) {
+TEST_F(Mpi, AKilledRankEndsTheJobNonZeroWithOneLineAndNoOutput) {
   const std::string ck = dir / "ck.json", out = dir / "out.json";
-  const std::string command = std::string(ICV_MPIEXEC) + " " + mpirun(2, "cgpip-evolve") + " --dataset " +
-                              q(dir / "data/manifest.json") +
+  // mpirun sends the live ranks SIGKILL a second after SIGTERM; on a loaded machine rank 0 might
+  // not be scheduled within it, so the test gives it ten (mpirun then waits them out twice).
+  const std::string command = std::string(ICV_MPIEXEC) + " --mca odls_base_sigkill_timeout 10 " +
+                              mpirun(2, "cgpip-evolve") + " --dataset " + q(dir / "data/manifest.json") +
                               " --time-budget 600 --quiet --mpi --checkpoint " + q(ck) + " --out " + q(out);
   // The newest child of mpirun is the last rank started.
-  const int status = shell(background_run(command, ck, "kill -9 $(pgrep -n -P $MP)"));
+  const std::string errors = dir / "errors.txt";
+  const int status = shell(background_run(command, ck, "kill -9 $(pgrep -n -P $MP)", errors));
   EXPECT_NE(status, 0);
   EXPECT_FALSE(fs::exists(out));
+  // Rank 0 says which rank died, in one line (mpirun -q adds nothing of its own).
+  const std::string said = icv_test::slurp(errors);
+  EXPECT_EQ(icv_test::count_lines(said), 1) << said;
+  EXPECT_NE(said.find("cgpip-evolve: rank 1 (pid "), std::string::npos) << said;
+  EXPECT_NE(said.find("died during the run"), std::string::npos) << said;
   // The last checkpoint stays usable.
   EXPECT_EQ(nlohmann::json::parse(icv_test::slurp(ck))["format"], "cgpip-checkpoint");
 }
