@@ -5,6 +5,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "cgpip/median.hpp"
 #include "kernels.hpp"
 
 namespace cgpip::detail {
@@ -89,12 +90,11 @@ Mat k_blur(const Mat& a, const Mat&, const Params& p) {
   return out;
 }
 
-// OpenCV's float median supports apertures 3 and 5 only.
+// OpenCV's float median supports apertures 3 and 5 only; cgpip::median_blur is cv::medianBlur bit
+// for bit (cgpip/median.hpp).
 Mat k_median(const Mat& a, const Mat&, const Params& p) {
   const int k = std::abs(int_param(p.p1)) <= 1 ? 3 : 5;
-  Mat out;
-  cv::medianBlur(a, out, k);
-  return out;
+  return median_blur(a, k);
 }
 
 // Any aperture, on a saturated 8-bit copy (the only depth OpenCV supports above 5).

@@ -3,6 +3,7 @@
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "cgpip/channels.hpp"
 #include "cgpip/functions.hpp"
@@ -33,16 +34,31 @@ void run_function(benchmark::State& state, int index, int p) {
   }
 }
 
-// One benchmark per function at a small and a large size parameter.
+// What MEDIAN ran before its own median (cgpip/median.hpp), on the same frame.
+void run_opencv_median(benchmark::State& state, int k) {
+  cv::setNumThreads(1);
+  const cv::Mat& a = frame()[1];
+  for (auto _ : state) {
+    cv::Mat out;
+    cv::medianBlur(a, out, k);
+    benchmark::DoNotOptimize(out.data);
+  }
+}
+
+// One benchmark per function at a small and a large size parameter (and MEDIAN at 1, its 3x3).
 const int registered = [] {
   const auto table = cgpip::function_table();
   for (std::size_t i = 0; i < table.size(); ++i) {
-    for (const int p : {2, 16}) {
+    for (const int p : {1, 2, 16}) {
+      if (p == 1 && std::string(table[i].name) != "MEDIAN") continue;
       benchmark::RegisterBenchmark(("fn/" + std::string(table[i].name) + "/p" + std::to_string(p)).c_str(),
                                    run_function, static_cast<int>(i), p)
           ->Unit(benchmark::kMicrosecond);
     }
   }
+  for (const int k : {3, 5})
+    benchmark::RegisterBenchmark(("ref/cv::medianBlur/k" + std::to_string(k)).c_str(), run_opencv_median, k)
+        ->Unit(benchmark::kMicrosecond);
   return 0;
 }();
 
