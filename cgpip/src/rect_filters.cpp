@@ -3,8 +3,10 @@
 // and OpenCV's float box mean, without the FilterEngine's per-row copies and with the independent
 // rows and columns vectorised.
 // - Min / max equal cv::erode / cv::dilate (rectangle, BORDER_REPLICATE): they select input values,
-//   so the order of evaluation only decides which zero min(-0, +0) returns, which no kernel can
-//   tell apart.
+//   so the order of evaluation only decides which zero min(-0, +0) returns. That zero is kept as
+//   the code of c66bf4b returned it (every bracketing below keeps the windows' order, see
+//   rect_filter), so that a seed still gives the same genome; tests/cgpip/test_rect_filters.cpp
+//   checks it against a copy of that code.
 // - The box mean is cv::boxFilter(CV_32F, normalised) operation by operation: the same double sums
 //   in the same order, hence bit for bit the same floats (for every input whose sums are finite,
 //   i.e. every image the evaluator makes: they are within +-1e9).
@@ -48,11 +50,10 @@ struct MinOp {
 // Reused between calls on the same thread: a few rows of scratch, so no call allocates more than
 // its output.
 struct Scratch {
-  std::vector<float> row, row2, column;
+  std::vector<float> row, row2, column, column2, suffix, prefix;
   std::vector<double> drows;
   std::vector<double> ring;
   std::vector<double> sum;
-  cv::Mat ring_rows;
 };
 Scratch& scratch() {
   thread_local Scratch s;
@@ -108,33 +109,60 @@ void combine_rows(float* d, const float* const* r, int count, int n) {
   }
 }
 
-// Down the columns: op over rows j .. j + m - 1 (one such window a row, kept in a ring), then, when
-// n > 5, op over up to five of those windows starting m apart and at n - m, with the m in 2..5
-// that needs the fewest operations: at most two levels (and 7 operations a value) for n <= 25.
-struct RowPlan {
-  int first = 1;                // rows in a first-pass window
-  std::array<int, 5> second{};  // offsets of the second pass's windows
-  int second_count = 0;         // 0: one pass
-};
-RowPlan plan_rows(int n) {
-  RowPlan best;
-  best.first = std::min(n, 5);
-  if (n <= 5) return best;
-  int best_ops = 1 << 30;
-  for (int m = 5; m >= 2; --m) {
-    RowPlan p;
-    p.first = m;
-    for (int o = 0; o < n - m && p.second_count < 5; o += m)
-      p.second[static_cast<std::size_t>(p.second_count++)] = o;
-    if (p.second_count == 5) continue;  // would need more than five windows
-    p.second[static_cast<std::size_t>(p.second_count++)] = n - m;
-    const int ops = (m - 1) + (p.second_count - 1);
-    if (ops < best_ops) {
-      best = p;
-      best_ops = ops;
-    }
+// Two neighbouring vertical windows of m rows at once (2 < m <= 5): d0 = op over r[0 .. m - 1],
+// d1 = op over r[1 .. m], sharing s = op over r[1 .. m - 1]: m operations for two rows instead of
+// 2 (m - 1). Bit for bit the fold of combine_rows: both ops return their right operand on a tie
+// (equal values, or -0 against +0), so any bracketing of the same left-to-right sequence of rows
+// returns the same float, the last of the extreme ones (for every input without NaN).
+template <class Op>
+CGPIP_CLONES void pair3(float* __restrict d0, float* __restrict d1, const float* __restrict a,
+                        const float* __restrict b, const float* __restrict c, const float* __restrict e,
+                        int n) {
+  for (int i = 0; i < n; ++i) {
+    const float m = Op::apply(b[i], c[i]);
+    d0[i] = Op::apply(a[i], m);
+    d1[i] = Op::apply(m, e[i]);
   }
-  return best;
+}
+template <class Op>
+CGPIP_CLONES void pair4(float* __restrict d0, float* __restrict d1, const float* __restrict a,
+                        const float* __restrict b, const float* __restrict c, const float* __restrict e,
+                        const float* __restrict f, int n) {
+  for (int i = 0; i < n; ++i) {
+    const float m = Op::apply(Op::apply(b[i], c[i]), e[i]);
+    d0[i] = Op::apply(a[i], m);
+    d1[i] = Op::apply(m, f[i]);
+  }
+}
+template <class Op>
+CGPIP_CLONES void pair5(float* __restrict d0, float* __restrict d1, const float* __restrict a,
+                        const float* __restrict b, const float* __restrict c, const float* __restrict e,
+                        const float* __restrict f, const float* __restrict g, int n) {
+  for (int i = 0; i < n; ++i) {
+    const float m = Op::apply(Op::apply(Op::apply(b[i], c[i]), e[i]), f[i]);
+    d0[i] = Op::apply(a[i], m);
+    d1[i] = Op::apply(m, g[i]);
+  }
+}
+
+// d0 = op over r[0 .. count - 1], d1 = op over r[1 .. count] (1 < count <= 5).
+template <class Op>
+void combine_rows_pair(float* d0, float* d1, const float* const* r, int count, int n) {
+  switch (count) {
+    case 2:
+      combine2<Op>(d0, r[0], r[1], n);
+      combine2<Op>(d1, r[1], r[2], n);
+      break;
+    case 3:
+      pair3<Op>(d0, d1, r[0], r[1], r[2], r[3], n);
+      break;
+    case 4:
+      pair4<Op>(d0, d1, r[0], r[1], r[2], r[3], r[4], n);
+      break;
+    default:
+      pair5<Op>(d0, d1, r[0], r[1], r[2], r[3], r[4], r[5], n);
+      break;
+  }
 }
 
 // The passes that turn a line of values into op over windows of n: windows of q grow to 3q
@@ -162,26 +190,20 @@ void run_pass(float* d, const float* s, int n, const Step3& st) {
 // How far a step reads ahead.
 int reach(const Step3& st) { return st.o2 > 0 ? st.o2 : st.o1; }
 
-// The first pass along a row, straight from the source: d[j] = op over b[j + offsets] for
-// j < n, where b is the row with `left` replicated pixels before it and as many as needed after.
-template <class Op>
-void first_row_pass(float* d, const float* s, int width, int left, int n, const Step3& st) {
-  const int r = reach(st);
-  const auto at = [&](int j) { return s[std::clamp(j - left, 0, width - 1)]; };
-  const auto one = [&](int j) {
-    const float v = Op::apply(at(j), at(j + st.o1));
-    return st.o2 > 0 ? Op::apply(v, at(j + st.o2)) : v;
-  };
-  // Interior: every read inside the row.
-  const int lo = std::min(left, n), hi = std::max(lo, std::min(n, width - r + left));
-  for (int j = 0; j < lo; ++j) d[j] = one(j);
-  if (hi > lo) run_pass<Op>(d + lo, s + (lo - left), hi - lo, st);
-  for (int j = hi; j < n; ++j) d[j] = one(j);
+// The edges of a padded row: `left` copies of its first value before it and `right` copies of its
+// last after it (p points at the first of the row's `width` values).
+void replicate_edges(float* p, int width, int left, int right) {
+  std::fill(p - left, p, p[0]);
+  std::fill(p + width, p + width + right, p[width - 1]);
 }
 
-// One output row at a time, every intermediate in a few rows of L1: the vertical window of row y
-// (from the source rows, with the first-pass windows in a ring), then the horizontal passes on
-// that row. Max and min over a rectangle can take the two directions in either order.
+// One or two output rows at a time, every intermediate in a few rows of L1: the vertical windows
+// (for h <= 5 straight from the source rows, two neighbouring windows at once; for taller ones by
+// van Herk / Gil-Werman, below), then the horizontal passes on each row. Max and min over a
+// rectangle can take the two directions in either order. Every bracketing here keeps the rows and
+// then the columns in their order, and both ops return their right operand on a tie, so each output
+// is the last extreme value of its window in that order: the float the fold of c66bf4b's code
+// returned, -0 against +0 included (for every input without NaN; tests/cgpip/test_rect_filters.cpp).
 template <class Op>
 cv::Mat rect_filter(const cv::Mat& a, int w, int h) {
   CV_Assert(a.type() == CV_32FC1);
@@ -189,53 +211,33 @@ cv::Mat rect_filter(const cv::Mat& a, int w, int h) {
   const int width = a.cols, height = a.rows, rx = w / 2, ry = h / 2;
   cv::Mat out(a.size(), CV_32FC1);
   Scratch& sc = scratch();
-  const RowPlan plan = plan_rows(h);
-  const auto source_row = [&](int j) {
-    return static_cast<const float*>(a.ptr<float>(std::clamp(j - ry, 0, height - 1)));
+  // Virtual row v is source row v - ry, clamped (the replicated border): output row y is op over
+  // the virtual rows y .. y + h - 1.
+  const auto vrow = [&](int v) {
+    return static_cast<const float*>(a.ptr<float>(std::clamp(v - ry, 0, height - 1)));
   };
-  // Vertical windows of plan.first source rows: row j covers source rows j - ry .. j - ry + first - 1.
-  const auto first_pass = [&](float* dst, int j) {
-    std::array<const float*, 5> r{};
-    for (int i = 0; i < plan.first; ++i) r[static_cast<std::size_t>(i)] = source_row(j + i);
-    combine_rows<Op>(dst, r.data(), plan.first, width);
-  };
-  const int ring = h;  // first-pass rows y .. y + h - first are live at output row y
-  if (plan.second_count > 0) sc.ring_rows.create(ring, width, CV_32FC1);
-  int computed = 0;  // first-pass rows [0, computed) have been made
   std::array<Step3, 4> steps{};
   const int n_steps = w > 1 ? window_steps(w, steps) : 0;
   sc.row.resize(static_cast<std::size_t>(width + w));
   sc.row2.resize(sc.row.size());
-  sc.column.resize(static_cast<std::size_t>(width));
-  for (int y = 0; y < height; ++y) {
-    float* dst = out.ptr<float>(y);
-    // The vertical window of row y, into `column` (or straight into the output when w == 1).
-    float* column = w == 1 ? dst : sc.column.data();
-    const float* vertical = column;
-    if (h == 1) {
-      vertical = a.ptr<float>(y);
-      if (w == 1) std::copy(vertical, vertical + width, dst);
-    } else if (plan.second_count == 0) {
-      first_pass(column, y);
-    } else {
-      for (; computed <= y + h - plan.first; ++computed)
-        first_pass(sc.ring_rows.ptr<float>(computed % ring), computed);
-      std::array<const float*, 5> r{};
-      for (int i = 0; i < plan.second_count; ++i)
-        r[static_cast<std::size_t>(i)] =
-            sc.ring_rows.ptr<float>((y + plan.second[static_cast<std::size_t>(i)]) % ring);
-      combine_rows<Op>(column, r.data(), plan.second_count, width);
-    }
-    if (w == 1) continue;
-    // Horizontal passes between two row buffers, the last into the output row.
+  // The vertical windows' rows with their replicated border (rx values before, w - 1 - rx after),
+  // so that every horizontal pass is one vectorised loop over in-range reads.
+  sc.column.resize(sc.row.size());
+  sc.column2.resize(sc.row.size());
+  // The horizontal passes of one output row from its padded vertical row, between two row buffers,
+  // the last into the output row. Each output is the same expression of the same (clamped) inputs
+  // as without the padding: op(op(b[j], b[j + o1]), b[j + o2]) with b the bordered row.
+  const auto horizontal = [&](float* dst, float* column) {
+    replicate_edges(column, width, rx, w - 1 - rx);
+    const float* padded = column - rx;
     if (n_steps == 1) {
-      first_row_pass<Op>(dst, vertical, width, rx, width, steps[0]);
-      continue;
+      run_pass<Op>(dst, padded, width, steps[0]);
+      return;
     }
     float* cur = sc.row.data();
     float* next = sc.row2.data();
     int len = width + w - 1 - reach(steps[0]);
-    first_row_pass<Op>(cur, vertical, width, rx, len, steps[0]);
+    run_pass<Op>(cur, padded, len, steps[0]);
     for (int k = 1; k + 1 < n_steps; ++k) {
       const Step3& st = steps[static_cast<std::size_t>(k)];
       len -= reach(st);
@@ -243,6 +245,66 @@ cv::Mat rect_filter(const cv::Mat& a, int w, int h) {
       std::swap(cur, next);
     }
     run_pass<Op>(dst, cur, width, steps[static_cast<std::size_t>(n_steps - 1)]);
+  };
+  // Where output row y's vertical window goes: the padded row (or the output itself when w == 1).
+  const auto column_for = [&](int y, int which) {
+    return w == 1 ? out.ptr<float>(y) : (which == 0 ? sc.column.data() : sc.column2.data()) + rx;
+  };
+  const auto finish = [&](int y, float* column) {
+    if (w > 1) horizontal(out.ptr<float>(y), column);
+  };
+  if (h <= 5) {
+    for (int y = 0; y < height;) {
+      float* c0 = column_for(y, 0);
+      if (h == 1) {
+        std::copy(a.ptr<float>(y), a.ptr<float>(y) + width, c0);
+        finish(y, c0);
+        ++y;
+        continue;
+      }
+      std::array<const float*, 6> r{};
+      for (int i = 0; i <= h; ++i) r[static_cast<std::size_t>(i)] = vrow(y + i);
+      if (y + 1 == height) {
+        combine_rows<Op>(c0, r.data(), h, width);
+        finish(y, c0);
+        break;
+      }
+      float* c1 = column_for(y + 1, 1);
+      combine_rows_pair<Op>(c0, c1, r.data(), h, width);
+      finish(y, c0);
+      finish(y + 1, c1);
+      y += 2;
+    }
+    return out;
+  }
+  // Taller windows (van Herk / Gil-Werman): the virtual rows in blocks of h from 0; for output row
+  // y = y0 + k of the block starting at y0, S_k = op over rows y0 + k .. y0 + h - 1 (made from the
+  // bottom up: S_k = op(row, S_(k+1))) and P_k = op over rows y0 + h .. y0 + h + k (from the top
+  // down: P_k = op(P_(k-1), row)); the window is S_0 for k = 0 and op(S_k, P_(k-1)) otherwise.
+  // About three operations a value for any h, against five to seven for two levels of windows.
+  sc.suffix.resize(static_cast<std::size_t>(h) * width);
+  sc.prefix.resize(2 * static_cast<std::size_t>(width));
+  const auto suffix_row = [&](int k) { return sc.suffix.data() + static_cast<std::size_t>(k) * width; };
+  for (int y0 = 0; y0 < height; y0 += h) {
+    const int outs = std::min(h, height - y0);
+    const auto suffix = [&](int k) {
+      return k == h - 1 ? vrow(y0 + h - 1) : static_cast<const float*>(suffix_row(k));
+    };
+    for (int k = h - 2; k >= 1; --k) combine2<Op>(suffix_row(k), vrow(y0 + k), suffix(k + 1), width);
+    float* column = column_for(y0, 0);
+    combine2<Op>(column, vrow(y0), suffix(1), width);
+    finish(y0, column);
+    const float* prefix = vrow(y0 + h);  // P_0
+    for (int k = 1; k < outs; ++k) {
+      if (k >= 2) {  // P_(k-1), into the prefix row P_(k-2) is not in
+        float* p = sc.prefix.data() + static_cast<std::size_t>(k % 2) * width;
+        combine2<Op>(p, prefix, vrow(y0 + h + k - 1), width);
+        prefix = p;
+      }
+      column = column_for(y0 + k, 0);
+      combine2<Op>(column, suffix(k), prefix, width);
+      finish(y0 + k, column);
+    }
   }
   return out;
 }
