@@ -197,6 +197,42 @@ void replicate_edges(float* p, int width, int left, int right) {
   std::fill(p + width, p + width + right, p[width - 1]);
 }
 
+// Taller windows (van Herk / Gil-Werman): the virtual rows in blocks of h from 0; for output row
+// y = y0 + k of the block starting at y0, S_k = op over rows y0 + k .. y0 + h - 1 (made from the
+// bottom up: S_k = op(row, S_(k+1))) and P_k = op over rows y0 + h .. y0 + h + k (from the top
+// down: P_k = op(P_(k-1), row)); the window is S_0 for k = 0 and op(S_k, P_(k-1)) otherwise.
+// About three operations a value for any h, against five to seven for two levels of windows.
+// vrow(v): virtual row v; column_for(y, 0): where row y's vertical window goes; finish(y, column):
+// its horizontal passes.
+template <class Op, class VRow, class ColumnFor, class Finish>
+void tall_windows(int height, int width, int h, Scratch& sc, const VRow& vrow, const ColumnFor& column_for,
+                  const Finish& finish) {
+  sc.suffix.resize(static_cast<std::size_t>(h) * width);
+  sc.prefix.resize(2 * static_cast<std::size_t>(width));
+  const auto suffix_row = [&](int k) { return sc.suffix.data() + static_cast<std::size_t>(k) * width; };
+  for (int y0 = 0; y0 < height; y0 += h) {
+    const int outs = std::min(h, height - y0);
+    const auto suffix = [&](int k) {
+      return k == h - 1 ? vrow(y0 + h - 1) : static_cast<const float*>(suffix_row(k));
+    };
+    for (int k = h - 2; k >= 1; --k) combine2<Op>(suffix_row(k), vrow(y0 + k), suffix(k + 1), width);
+    float* column = column_for(y0, 0);
+    combine2<Op>(column, vrow(y0), suffix(1), width);
+    finish(y0, column);
+    const float* prefix = vrow(y0 + h);  // P_0
+    for (int k = 1; k < outs; ++k) {
+      if (k >= 2) {  // P_(k-1), into the prefix row P_(k-2) is not in
+        float* p = sc.prefix.data() + static_cast<std::size_t>(k % 2) * width;
+        combine2<Op>(p, prefix, vrow(y0 + h + k - 1), width);
+        prefix = p;
+      }
+      column = column_for(y0 + k, 0);
+      combine2<Op>(column, suffix(k), prefix, width);
+      finish(y0 + k, column);
+    }
+  }
+}
+
 // One or two output rows at a time, every intermediate in a few rows of L1: the vertical windows
 // (for h <= 5 straight from the source rows, two neighbouring windows at once; for taller ones by
 // van Herk / Gil-Werman, below), then the horizontal passes on each row. Max and min over a
@@ -253,7 +289,7 @@ cv::Mat rect_filter(const cv::Mat& a, int w, int h) {
   const auto finish = [&](int y, float* column) {
     if (w > 1) horizontal(out.ptr<float>(y), column);
   };
-  if (h <= 5) {
+  if (h <= 5) {  // else van Herk / Gil-Werman, tall_windows
     for (int y = 0; y < height;) {
       float* c0 = column_for(y, 0);
       if (h == 1) {
@@ -277,35 +313,7 @@ cv::Mat rect_filter(const cv::Mat& a, int w, int h) {
     }
     return out;
   }
-  // Taller windows (van Herk / Gil-Werman): the virtual rows in blocks of h from 0; for output row
-  // y = y0 + k of the block starting at y0, S_k = op over rows y0 + k .. y0 + h - 1 (made from the
-  // bottom up: S_k = op(row, S_(k+1))) and P_k = op over rows y0 + h .. y0 + h + k (from the top
-  // down: P_k = op(P_(k-1), row)); the window is S_0 for k = 0 and op(S_k, P_(k-1)) otherwise.
-  // About three operations a value for any h, against five to seven for two levels of windows.
-  sc.suffix.resize(static_cast<std::size_t>(h) * width);
-  sc.prefix.resize(2 * static_cast<std::size_t>(width));
-  const auto suffix_row = [&](int k) { return sc.suffix.data() + static_cast<std::size_t>(k) * width; };
-  for (int y0 = 0; y0 < height; y0 += h) {
-    const int outs = std::min(h, height - y0);
-    const auto suffix = [&](int k) {
-      return k == h - 1 ? vrow(y0 + h - 1) : static_cast<const float*>(suffix_row(k));
-    };
-    for (int k = h - 2; k >= 1; --k) combine2<Op>(suffix_row(k), vrow(y0 + k), suffix(k + 1), width);
-    float* column = column_for(y0, 0);
-    combine2<Op>(column, vrow(y0), suffix(1), width);
-    finish(y0, column);
-    const float* prefix = vrow(y0 + h);  // P_0
-    for (int k = 1; k < outs; ++k) {
-      if (k >= 2) {  // P_(k-1), into the prefix row P_(k-2) is not in
-        float* p = sc.prefix.data() + static_cast<std::size_t>(k % 2) * width;
-        combine2<Op>(p, prefix, vrow(y0 + h + k - 1), width);
-        prefix = p;
-      }
-      column = column_for(y0 + k, 0);
-      combine2<Op>(column, suffix(k), prefix, width);
-      finish(y0 + k, column);
-    }
-  }
+  tall_windows<Op>(height, width, h, sc, vrow, column_for, finish);
   return out;
 }
 
