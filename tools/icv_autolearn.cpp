@@ -108,6 +108,15 @@ void add_segmentation_flags(CLI::App& app, Flags& f) {
                  "its rough mask or its detector's blobs around it (0..1, e.g. 0.5; 1: off)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app.add_option("--min-relief", o.region.min_relief,
+                 "Skip a region less than this share of which stands nearer than the plane of the surface "
+                 "around it in depth (a patch of table or wall; 0..1, 0: off)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--suppress-surface", o.suppress_surface,
+                 "Scale the saliency down on the pixels of the table's plane in depth before fixating "
+                 "(true or false)")
+      ->capture_default_str();
   app.add_option("--centre-prior", o.centre_prior, "Weight of a centre prior on the saliency (0..1)")
       ->check(CLI::Range(0.0, 1.0));
 }

@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <icv/autolearn/region.hpp>
+#include <icv/stereo/disparity.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "autolearn_score.hpp"
@@ -108,6 +109,124 @@ TEST(RegionSegmentation, TheTableAndTheWallAreRecognisedNotSegmented) {
     for (const auto& c : candidates) named += c.background.empty() ? 0 : 1;
     EXPECT_GE(named, 1) << "a reason is given at (" << at.x << ", " << at.y << ")";
   }
+}
+
+// Issue 20: a patch of table that passes the colour checks is still no object: it lies on the
+// surface around it in depth, where an object stands nearer to the eyes than its surround.
+TEST(RegionRelief, AnObjectStandsOffItsSurroundInDepthAPatchOfTableDoesNot) {
+  TempDir dir;
+  const Scene s = simulate(dir);
+  ASSERT_FALSE(s.left.empty());
+  cv::Mat1b objects(s.left.size(), uchar{0});
+  int stood = 0;
+  for (const auto& o : s.frame.at("objects")) {
+    const std::string name = o.at("name");
+    const cv::Mat truth =
+        cv::imread((dir.path() / "sim/masks" / name / "left/00000000.png").string(), cv::IMREAD_GRAYSCALE);
+    if (truth.empty()) continue;
+    cv::Mat1b mask;
+    cv::compare(truth, 127, mask, cv::CMP_GT);
+    objects |= mask;
+    const auto& l = o.at("left");
+    if (l.at("visible_px").get<int>() < 1000 || l.at("truncated").get<bool>()) continue;
+    const auto r = icv::autolearn::relief_of(s.left, s.right, mask);
+    EXPECT_TRUE(r.decided) << name << ": known " << r.region_known << ", ring " << r.ring_known;
+    EXPECT_GE(r.nearer, 0.7) << name << ": median " << r.median_off << " px off the plane around it";
+    EXPECT_EQ(icv::autolearn::flat_of(s.left, s.right, mask), "") << name;
+    ++stood;
+  }
+  EXPECT_GE(stood, 3) << "objects in view";
+  // Disks of the table in the lower half, 30 px or more from every object. SGBM leaves the image's
+  // sides without disparity (its range) and mismatches some of the wood's repeated grain: a patch
+  // may be not told, and a few may seem raised; most that are told lie on the table.
+  cv::Mat1b near;
+  cv::dilate(objects, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {61, 61}));
+  int patches = 0, told = 0, flat = 0;
+  for (int y = 270; y < 460; y += 40) {
+    for (int x = 40; x < 620; x += 40) {
+      if (near(y, x)) continue;
+      cv::Mat1b disk(s.left.size(), uchar{0});
+      cv::circle(disk, {x, y}, 20, cv::Scalar(255), cv::FILLED);
+      if (cv::countNonZero(disk & near) > 0) continue;
+      ++patches;
+      const auto r = icv::autolearn::relief_of(s.left, s.right, disk);
+      if (!r.decided) continue;
+      ++told;
+      const std::string why = icv::autolearn::flat_of(s.left, s.right, disk);
+      EXPECT_EQ(why.empty(), r.nearer >= icv::autolearn::RegionOptions{}.min_relief) << why;
+      if (why.find("the table or the wall") != std::string::npos) ++flat;
+    }
+  }
+  RecordProperty("patches", patches);
+  RecordProperty("told", told);
+  RecordProperty("flat", flat);
+  EXPECT_GE(told, 8) << "of " << patches << " patches of table";
+  EXPECT_GE(flat, told * 2 / 3) << "of " << told << " patches of table told";  // 12 of 15
+}
+
+// The scene's dominant surface in depth is the table: much of the table's lower half lies on it,
+// little of the objects (their bases only).
+TEST(RegionRelief, TheDominantSurfaceIsTheTableNotTheObjects) {
+  TempDir dir;
+  const Scene s = simulate(dir);
+  ASSERT_FALSE(s.left.empty());
+  const cv::Mat1b surface = icv::autolearn::surface_pixels(s.left, s.right);
+  ASSERT_EQ(surface.size(), s.left.size());
+  cv::Mat1b objects(s.left.size(), uchar{0});
+  for (const auto& o : s.frame.at("objects")) {
+    const cv::Mat truth = cv::imread(
+        (dir.path() / "sim/masks" / o.at("name").get<std::string>() / "left/00000000.png").string(),
+        cv::IMREAD_GRAYSCALE);
+    if (!truth.empty()) objects.setTo(255, truth > 127);
+  }
+  cv::Mat1b near, table(s.left.size(), uchar{0});
+  cv::dilate(objects, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {41, 41}));
+  table(cv::Rect(160, 300, 320, 180)).setTo(255);  // the middle of the lower part, within SGBM's range
+  table.setTo(0, near);
+  const double on_table = static_cast<double>(cv::countNonZero(surface & table)) / cv::countNonZero(table);
+  const double on_objects =
+      static_cast<double>(cv::countNonZero(surface & objects)) / cv::countNonZero(objects);
+  RecordProperty("on_table", std::to_string(on_table));
+  RecordProperty("on_objects", std::to_string(on_objects));
+  EXPECT_GT(on_table, 0.4);
+  EXPECT_LT(on_objects, 0.2);
+  EXPECT_EQ(cv::countNonZero(surface != icv::autolearn::surface_pixels(s.left, s.right)), 0)
+      << "deterministic";
+}
+
+// The same on a disparity made up: a tilted plane (the table), a block raised 4 px on it (an
+// object), SGBM-like noise of 0.3 px, a fifth of the pixels unknown.
+TEST(RegionRelief, ARaisedBlockStandsOffAPatchOfThePlaneDoesNotAndTooLittleIsNotTold) {
+  cv::Mat1f d(240, 320);
+  cv::RNG rng(5);
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      d(y, x) = static_cast<float>(0.05 * y - 0.01 * x + 3.0 + rng.gaussian(0.3));
+  const cv::Rect block(150, 100, 40, 50);
+  d(block) += 4.0f;
+  for (int i = 0; i < d.rows * d.cols / 5; ++i)
+    d(rng.uniform(0, d.rows), rng.uniform(0, d.cols)) = icv::stereo::kUnknown;
+  cv::Mat1b object(d.size(), uchar{0}), patch(d.size(), uchar{0});
+  object(block).setTo(255);
+  cv::circle(patch, {60, 180}, 20, cv::Scalar(255), cv::FILLED);
+  const auto a = icv::autolearn::region_relief(d, object);
+  EXPECT_TRUE(a.decided);
+  EXPECT_GT(a.nearer, 0.95);
+  EXPECT_NEAR(a.median_off, 4.0, 0.3);
+  EXPECT_GT(a.ring_inliers, 0.9);
+  const auto b = icv::autolearn::region_relief(d, patch);
+  EXPECT_TRUE(b.decided);
+  EXPECT_LT(b.nearer, 0.02);
+  EXPECT_NEAR(b.median_off, 0.0, 0.2);
+  // The same patch half raised: half of it stands off.
+  d(cv::Rect(40, 160, 40, 20)) += 4.0f;
+  EXPECT_NEAR(icv::autolearn::region_relief(d, patch).nearer, 0.5, 0.1);
+  // A region without known disparities (a plain surface SGBM cannot match) is not told.
+  d(cv::Rect(250, 20, 40, 40)).setTo(icv::stereo::kUnknown);
+  cv::Mat1b blank(d.size(), uchar{0});
+  blank(cv::Rect(255, 25, 30, 30)).setTo(255);
+  EXPECT_FALSE(icv::autolearn::region_relief(d, blank).decided);
+  EXPECT_THROW(icv::autolearn::region_relief(d, cv::Mat1b(10, 10, uchar{255})), cgpip::InputError);
 }
 
 TEST(RegionSegmentation, TheSameInputGivesTheSameMasks) {

@@ -98,6 +98,16 @@ cv::Mat1f saliency_map(const View& view, const Options& options) {
   return map;
 }
 
+// Each cell's saliency times the share of its pixels off the dominant surface in depth.
+void suppress_surface(cv::Mat1f& map, const View& view, const RegionOptions& o) {
+  const cv::Mat1b surface = surface_pixels(view.left, view.right, o);
+  cv::Mat on;
+  cv::resize(surface, on, map.size(), 0, 0, cv::INTER_AREA);
+  cv::Mat1f off;
+  on.convertTo(off, CV_32F, -1.0 / 255.0, 1.0);
+  map = map.mul(off);
+}
+
 // Zeroes the saliency map's cells under `rough` (a rectangle of a frame of `frame` size).
 void clear_attended(cv::Mat1f& map, const cv::Rect& rough, cv::Size frame) {
   const double sx = static_cast<double>(map.cols) / frame.width,
@@ -193,6 +203,7 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     report.attempts.push_back(std::move(a));
   };
   cv::Mat1f map = saliency_map(view, options);
+  if (options.suppress_surface) suppress_surface(map, view, options.region);
   report.saliency = map.clone();
   saliency::Attention attention(options.attention);
   const int max_attempts = options.max_attempts > 0 ? options.max_attempts : 3 * options.objects;

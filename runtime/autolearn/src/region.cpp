@@ -209,6 +209,70 @@ std::string background_reason(const Eye& eye, const cv::Mat1b& m, const RegionOp
   return "";
 }
 
+// A plane d = a x + b y + c.
+struct Plane {
+  double a = 0, b = 0, c = 0;
+  double at(double x, double y) const { return a * x + b * y + c; }
+};
+
+// Least squares over the points within `tol` of `p` (p itself when fewer than 3).
+Plane refit(const std::vector<cv::Point3f>& pts, const Plane& p, double tol) {
+  cv::Matx33d ata = cv::Matx33d::zeros();
+  cv::Vec3d atb(0, 0, 0);
+  int n = 0;
+  for (const auto& q : pts) {
+    if (std::abs(q.z - p.at(q.x, q.y)) > tol) continue;
+    const cv::Vec3d r(q.x, q.y, 1.0);
+    ata += r * r.t();
+    atb += r * static_cast<double>(q.z);
+    ++n;
+  }
+  cv::Vec3d s;
+  if (n < 3 || !cv::solve(ata, atb, s, cv::DECOMP_CHOLESKY)) return p;
+  return {s[0], s[1], s[2]};
+}
+
+int inliers(const std::vector<cv::Point3f>& pts, const Plane& p, double tol) {
+  int n = 0;
+  for (const auto& q : pts) n += std::abs(q.z - p.at(q.x, q.y)) <= tol ? 1 : 0;
+  return n;
+}
+
+// The plane most of `pts` (x, y, disparity) lie on within `tol`: RANSAC over triples drawn by a
+// generator of a fixed seed (the same points give the same plane), then least squares.
+Plane fit_plane(const std::vector<cv::Point3f>& pts, double tol, int& best_inliers) {
+  cv::RNG rng(0x7ab1e);
+  Plane best;
+  best_inliers = -1;
+  const int n = static_cast<int>(pts.size());
+  for (int it = 0; it < 200 && n >= 3; ++it) {
+    const cv::Point3f &p = pts[rng.uniform(0, n)], &q = pts[rng.uniform(0, n)], &r = pts[rng.uniform(0, n)];
+    const cv::Matx33d m(p.x, p.y, 1, q.x, q.y, 1, r.x, r.y, 1);
+    cv::Vec3d s;
+    if (std::abs(cv::determinant(m)) < 1e-6 || !cv::solve(m, cv::Vec3d(p.z, q.z, r.z), s)) continue;
+    const Plane candidate{s[0], s[1], s[2]};
+    const int k = inliers(pts, candidate, tol);
+    if (k > best_inliers) {
+      best_inliers = k;
+      best = candidate;
+    }
+  }
+  if (best_inliers < 3) return best;
+  best = refit(pts, refit(pts, best, tol), tol);
+  best_inliers = inliers(pts, best, tol);
+  return best;
+}
+
+// The known disparities of `disparity` under `m`, every `step`-th in each direction.
+std::vector<cv::Point3f> known_points(const cv::Mat1f& disparity, const cv::Mat1b& m, int step) {
+  std::vector<cv::Point3f> pts;
+  for (int y = 0; y < m.rows; y += step)
+    for (int x = 0; x < m.cols; x += step)
+      if (m(y, x) && stereo::known(disparity(y, x)))
+        pts.emplace_back(static_cast<float>(x), static_cast<float>(y), disparity(y, x));
+  return pts;
+}
+
 struct Pair {
   Eye left, right;
   cv::Mat1f disparity;  // computed when a method needs it
@@ -243,6 +307,16 @@ const cv::Mat1f& disparity_of(Pair& p, const RegionOptions& o) {
   return p.disparity;
 }
 
+// Why region `m` (working pixels) lies on the surface around it in depth, or "".
+std::string flat_reason(const cv::Mat1f& disparity, const cv::Mat1b& m, const RegionOptions& o) {
+  if (o.min_relief <= 0) return "";
+  const Relief r = region_relief(disparity, m, o);
+  if (!r.decided || r.nearer >= o.min_relief) return "";
+  return "the region does not stand off its surround in depth (" + percent(r.nearer) + " of it over " +
+         cv::format("%.1f", o.relief_disparity) + " px nearer than the plane around it, " +
+         percent(o.min_relief) + " needed): the table or the wall";
+}
+
 // The method's mask in the left eye (seed: the left seed mask, or empty to make it).
 cv::Mat1b left_mask(Pair& p, cv::Point at, const std::string& method, const RegionOptions& o,
                     cv::Mat1b& seed) {
@@ -271,6 +345,9 @@ RegionCandidate make(Pair& p, cv::Point fixation, const std::string& method, con
   c.area = static_cast<double>(cv::countNonZero(l)) / static_cast<double>(l.total());
   c.background = background_reason(p.left, l, o);
   c.surface = c.background.find("the table or the wall") != std::string::npos;
+  // Not a surface by its size or place (the fixation's colour does not flood the table): a
+  // region that lies on the surface around it in depth is no object either.
+  if (c.background.empty()) c.background = flat_reason(disparity_of(p, o), l, o);
   cv::Point2f shift;
   cv::Mat1b r;
   if (c.background.empty() && match_shift(p.left, p.right, l, o, shift)) {
@@ -361,6 +438,98 @@ std::string background_of(const cv::Mat& image, const cv::Mat1b& mask, const Reg
   cv::Mat1b m;
   cv::resize(mask, m, e.bgr.size(), 0, 0, cv::INTER_NEAREST);
   return background_reason(e, m, options);
+}
+
+Relief region_relief(const cv::Mat1f& disparity, const cv::Mat1b& mask, const RegionOptions& o) {
+  if (disparity.size() != mask.size())
+    throw icv::InputError("region_relief: the mask must be the disparity's size");
+  Relief out;
+  const double area = cv::countNonZero(mask);
+  if (area <= 0) return out;
+  // SGBM's block (7 px) smears a surface's disparity ~3 px over its outline: the region's core is
+  // its mask eroded by that, and the ring begins that far out; it is as wide as half the region's
+  // equivalent radius (6..20 px), so that it holds the surface the region lies on or stands on.
+  const auto disk = [](int r) {
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
+  };
+  const int gap = 3;
+  const int width = std::clamp(static_cast<int>(std::lround(0.5 * std::sqrt(area / CV_PI))), 6, 20);
+  cv::Mat1b core, inner, outer;
+  cv::erode(mask, core, disk(gap));
+  if (cv::countNonZero(core) < 20) core = mask.clone();
+  cv::dilate(mask, inner, disk(gap));
+  cv::dilate(mask, outer, disk(gap + width));
+  cv::Mat1b ring;
+  cv::subtract(outer, inner, ring);
+  const std::vector<cv::Point3f> ring_pts = known_points(disparity, ring, 1);
+  const std::vector<cv::Point3f> region_pts = known_points(disparity, core, 1);
+  out.ring_known = static_cast<int>(ring_pts.size());
+  out.region_known = static_cast<int>(region_pts.size());
+  // Too little to tell: under 30 known disparities, or under a fifth of the pixels.
+  if (out.ring_known < 30 || out.ring_known < cv::countNonZero(ring) / 5 || out.region_known < 20 ||
+      out.region_known < cv::countNonZero(core) / 5)
+    return out;
+  int on = 0;
+  const Plane plane = fit_plane(ring_pts, o.relief_fit, on);
+  out.ring_inliers = static_cast<double>(on) / out.ring_known;
+  std::vector<float> off;
+  int nearer = 0;
+  for (const auto& q : region_pts) {
+    off.push_back(q.z - static_cast<float>(plane.at(q.x, q.y)));
+    nearer += off.back() > o.relief_disparity ? 1 : 0;
+  }
+  out.nearer = static_cast<double>(nearer) / out.region_known;
+  std::nth_element(off.begin(), off.begin() + static_cast<long>(off.size() / 2), off.end());
+  out.median_off = off[off.size() / 2];
+  // No one surface holds most of the ring (objects around it, or the table meeting the wall): not told.
+  out.decided = out.ring_inliers >= 0.5;
+  return out;
+}
+
+namespace {
+
+// The pair and the mask at the working width.
+Pair working_pair(const cv::Mat& left, const cv::Mat& right, const cv::Mat1b& mask, const RegionOptions& o,
+                  cv::Mat1b& m) {
+  Pair p = prepare_pair(left, right, {0, 0}, o);
+  if (mask.size() != left.size()) throw icv::InputError("region relief: the mask must be the images' size");
+  cv::resize(mask, m, p.left.bgr.size(), 0, 0, cv::INTER_NEAREST);
+  return p;
+}
+
+}  // namespace
+
+Relief relief_of(const cv::Mat& left, const cv::Mat& right, const cv::Mat1b& mask,
+                 const RegionOptions& options) {
+  cv::Mat1b m;
+  Pair p = working_pair(left, right, mask, options, m);
+  return region_relief(disparity_of(p, options), m, options);
+}
+
+std::string flat_of(const cv::Mat& left, const cv::Mat& right, const cv::Mat1b& mask,
+                    const RegionOptions& options) {
+  cv::Mat1b m;
+  Pair p = working_pair(left, right, mask, options, m);
+  return flat_reason(disparity_of(p, options), m, options);
+}
+
+cv::Mat1b surface_pixels(const cv::Mat& left, const cv::Mat& right, const RegionOptions& options) {
+  Pair p = prepare_pair(left, right, {0, 0}, options);
+  const cv::Mat1f& d = disparity_of(p, options);
+  const cv::Mat1b all(d.size(), uchar{255});
+  const std::vector<cv::Point3f> pts = known_points(d, all, 2);
+  cv::Mat1b out(d.size(), uchar{0});
+  int on = 0;
+  const Plane plane = fit_plane(pts, options.relief_disparity, on);
+  if (pts.size() >= 30 && 3 * on >= static_cast<int>(pts.size())) {
+    for (int y = 0; y < d.rows; ++y)
+      for (int x = 0; x < d.cols; ++x)
+        if (stereo::known(d(y, x)) && std::abs(d(y, x) - plane.at(x, y)) <= options.relief_disparity)
+          out(y, x) = 255;
+  }
+  cv::Mat1b up;
+  cv::resize(out, up, p.input, 0, 0, cv::INTER_NEAREST);
+  return up;
 }
 
 RegionCandidate region_candidate(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,

@@ -48,6 +48,13 @@ struct Options {
   // turns the check off: the default, since keeping the first of the two (often the part) cost a
   // good detector on the random-scene benchmark (docs/benchmarks.md, "An object learnt once").
   double max_overlap = 1.0;
+  // The saliency of each cell is scaled by the share of its pixels off the scene's dominant
+  // surface in depth (region.hpp's surface_pixels: the table), so that fewer fixations land on the
+  // table's grain and edges. Off by default: on development scenes 500-509 it gave as many good
+  // detectors (15), a few from better fixations (mean unseen MCC 0.70, 0.69 without), but on random scene
+  // 101 (the e2e test) it moved the fixation on the yellow ball to a point whose colour flood is
+  // the table, and another object was learnt instead (docs/benchmarks.md, branch autolearn-20d).
+  bool suppress_surface = false;
   Options();
 };
 

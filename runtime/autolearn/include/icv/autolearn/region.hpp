@@ -39,6 +39,33 @@ struct RegionOptions {
   // A region whose score (eye agreement x views) reaches strong_score needs to cover only half.
   double min_hull_cover = 0.8;
   double strong_score = 0.85;
+  // An object stands nearer to the eyes than the surface around it (the table it stands on, the wall
+  // behind it); a patch of table or wall lies on that surface, whatever its colour. A plane fitted to
+  // the dense disparity of a ring around the region (RANSAC, inliers within relief_fit) is the
+  // surface; a region less than min_relief of whose known disparities lie more than
+  // relief_disparity nearer than that plane is the table or the wall. Working pixels: on patches of
+  // the simulated table, 95% of a ring's disparities (median) lie within 1 px of its plane and the
+  // patch's median lies within -0.6..0.5 px of it (10th..90th percentile), so 1.5 px is three times
+  // that spread; at the simulated iCub's 0.068 m baseline and 257 px focal length (320 px wide) it
+  // is about 2 cm of depth at 0.5 m: an object a few cm tall stands off over most of its image,
+  // its base only within 1.5 px of the table. min_relief: on development scenes 500-509 the
+  // regions at fixations on the table or the wall had 0-4% of them nearer, those on objects 24% or
+  // more (a rough mask holds its object's base, some table, and a ball cut by the image's edge
+  // little of its top); 0 turns the check off.
+  double relief_disparity = 1.5;
+  double relief_fit = 1.0;
+  double min_relief = 0.15;
+};
+
+// How a region stands off the surface around it in depth (region_relief).
+struct Relief {
+  bool decided = false;  // false: too few known disparities in the region or its ring, or no
+                         // plane holds most of the ring (nothing is said then)
+  int region_known = 0;  // known disparities in the region's core (its outline's SGBM smear left out)
+  int ring_known = 0;
+  double ring_inliers = 0;  // share of the ring's known disparities on the plane
+  double nearer = 0;        // share of the region's known disparities nearer than the plane
+  double median_off = 0;    // median of (disparity - plane) over the region, working pixels
 };
 
 // One candidate segmentation of one view.
@@ -76,6 +103,27 @@ std::optional<cv::Point> find_again(const cv::Mat& image, const cv::Mat1b& mask,
 // object: too large, running along the image's sides, or of its surround's hue and not brighter;
 // "" when none of these.
 std::string background_of(const cv::Mat& image, const cv::Mat1b& mask, const RegionOptions& options = {});
+
+// How the region `mask` (255 object; the disparity's size) stands off a plane fitted to the known
+// disparities of a ring around it (kUnknown where SGBM gives none). Deterministic.
+Relief region_relief(const cv::Mat1f& disparity, const cv::Mat1b& mask, const RegionOptions& options = {});
+
+// region_relief of the region `mask` (255 object) of the left image of an 8-bit BGR pair, on the
+// SGBM disparity of the pair at the working width (as region_candidates computes it). Throws
+// icv::InputError for images unlike region_candidates' or a mask not of their size.
+Relief relief_of(const cv::Mat& left, const cv::Mat& right, const cv::Mat1b& mask,
+                 const RegionOptions& options = {});
+
+// Why that region lies on the surface around it in depth: "the region does not stand off its
+// surround in depth (...): the table or the wall"; "" when it does, or when that cannot be told.
+std::string flat_of(const cv::Mat& left, const cv::Mat& right, const cv::Mat1b& mask,
+                    const RegionOptions& options = {});
+
+// The pixels of the left image (input size) on the scene's dominant surface in depth: the plane
+// most known SGBM disparities of the pair lie on within relief_disparity (RANSAC at the working
+// width), when it holds at least a third of them (the table in front of the head); empty (all 0)
+// when none does. Objects stand off it, save where they touch it. Deterministic.
+cv::Mat1b surface_pixels(const cv::Mat& left, const cv::Mat& right, const RegionOptions& options = {});
 
 // The training mask of a dense region: 255 on the object shrunk by 2 px, 0 beyond `band` px around
 // it, 128 (don't care) between: the outline of a rough mask is never trusted to the pixel.
