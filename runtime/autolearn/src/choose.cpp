@@ -146,7 +146,10 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
       tried.push_back(choice.method + ": covers " + fixed(covered) + " of the feature cluster's hull");
     if (covered < ro.min_hull_cover && !(best_score >= ro.strong_score && covered >= 0.5)) {
       choice = Choice{};
-      if (const std::string why = background_of(view.left, hull, ro); !why.empty()) {
+      // A cluster on the table's grain lies on the table in depth, however its colour differs.
+      std::string why = background_of(view.left, hull, ro);
+      if (why.empty()) why = flat_of(view.left, view.right, hull, ro);
+      if (!why.empty()) {
         tried.push_back("features: " + why);
         choice.reason = "skipped: " + why + " (the feature cluster)";
       } else {
