@@ -1,7 +1,7 @@
 # icv_mpi: the cgpip::ProcessGroup of MPI ranks. Without MPI it is a stub whose open_session()
 # says so, so that the tools build and run the same either way and the engine never links MPI.
 if(MPI_CXX_FOUND)
-  add_library(icv_mpi STATIC src/session.cpp src/peer_watch.cpp)
+  add_library(icv_mpi STATIC src/session.cpp src/peer_watch.cpp src/links.cpp)
   target_link_libraries(icv_mpi PUBLIC cgpip PRIVATE MPI::MPI_CXX)
 else()
   add_library(icv_mpi STATIC src/no_mpi.cpp)

@@ -1,14 +1,18 @@
 // Telling a dead rank from Ctrl-C (issue 16). When a rank dies, mpirun sends the others SIGTERM,
 // the same signal it passes Ctrl-C on as, and SIGKILL a second later, so without more the job
 // ends with mpirun's status and no word from the tool. A rank cannot tell the two apart from the
-// signal, but it can look at the ranks on its own host: after Ctrl-C they are all alive, after a
-// death one is gone (mpirun reaps a rank before it ends the job, and MPI_Finalize's fence keeps a
-// rank that finished from exiting before the others finalise, so a rank gone early has died).
+// signal, but it can watch the other ranks: through the liveness links (links.hpp), whose other
+// end reads end-of-file the moment a rank dies, on any node; or, where the links could not be
+// opened, through the pids of the ranks on its own host. A rank that ends normally says goodbye on
+// its links first; without links, MPI_Finalize's fence keeps it from exiting before the others
+// finalise. So a rank gone without a word has died.
 #pragma once
 
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "links.hpp"
 
 namespace icv::mpi {
 
@@ -17,14 +21,18 @@ struct LocalRank {
   long long pid = 0;
 };
 
-// Watches `local` (the ranks on this host, this one included) until destroyed. If one of them
-// goes, the lowest live rank of this host prints
-// "<tool>: rank R (pid P) died ..." on stderr and every live rank of the host ends at once with
-// status 1, before the others' collectives wait on the dead rank: no output file is written.
+// Where each rank runs, by rank, for the message: "pid 4711 on node01".
+using Places = std::vector<std::string>;
+
+// Watches until destroyed: rank 0 its links to every rank, the others their link to rank 0; without
+// links, the ranks of `local` (this host's, this one included). When a rank has gone, one rank
+// prints "<tool>: rank R (pid P on HOST) died ..." on stderr (rank 0, or rank 1 when rank 0 died; without
+// links, the lowest live rank of the host), and the rank ends at once with status 1, before its
+// collectives wait on the dead rank: no output file is written.
 class PeerWatch {
  public:
-  PeerWatch(std::string tool, int rank, std::vector<LocalRank> local);
-  ~PeerWatch();  // stops watching (before MPI_Finalize)
+  PeerWatch(std::string tool, int rank, Places places, const std::vector<Link>& links,
+            std::vector<LocalRank> local);
   PeerWatch(const PeerWatch&) = delete;
   PeerWatch& operator=(const PeerWatch&) = delete;
 

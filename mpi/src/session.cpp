@@ -82,18 +82,25 @@ Whereabouts whereabouts() {
   return w;
 }
 
-// The ranks on this rank's host, this one included (one all-gather at start, not in the traffic).
-std::vector<LocalRank> local_ranks(MPI_Comm comm, int size) {
+// Where every rank runs, for the messages, and the ranks on this rank's host, this one included
+// (one all-gather at the start, not counted in the traffic).
+struct Ranks {
+  Places places;
+  std::vector<LocalRank> local;
+};
+
+Ranks gather_ranks(MPI_Comm comm, int size) {
   const Whereabouts mine = whereabouts();
   std::vector<Whereabouts> all(static_cast<std::size_t>(size));
   check(MPI_Allgather(&mine, sizeof mine, MPI_BYTE, all.data(), sizeof mine, MPI_BYTE, comm), "Allgather");
-  std::vector<LocalRank> local;
+  Ranks ranks;
   for (int r = 0; r < size; ++r) {
     const Whereabouts& w = all[static_cast<std::size_t>(r)];
+    ranks.places.push_back("pid " + std::to_string(w.pid) + " on " + w.host.data());
     if (std::strcmp(w.host.data(), mine.host.data()) == 0 && w.pid_namespace == mine.pid_namespace)
-      local.push_back({r, w.pid});
+      ranks.local.push_back({r, w.pid});
   }
-  return local;
+  return ranks;
 }
 
 class MpiSession final : public Session {
@@ -102,8 +109,17 @@ class MpiSession final : public Session {
     check(MPI_Comm_rank(comm_.get(), &rank_), "Comm_rank");
     check(MPI_Comm_size(comm_.get(), &size_), "Comm_size");
     const std::string tool = argc > 0 ? std::filesystem::path(argv[0]).filename().string() : "icv";
-    watch_.emplace(tool, rank_, local_ranks(comm_.get(), size_));
+    Ranks ranks = gather_ranks(comm_.get(), size_);
+    links_ = open_links(comm_.get(), rank_, size_);
+    watch_.emplace(tool, rank_, std::move(ranks.places), links_, std::move(ranks.local));
   }
+  ~MpiSession() override {
+    // A normal end: stop watching, then tell the other ranks, so that this rank's exit is no alarm.
+    watch_.reset();
+    say_goodbye(links_);
+  }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
   int rank() const override { return rank_; }
   int size() const override { return size_; }
   long long bytes_sent() const override { return bytes_sent_; }
@@ -144,14 +160,15 @@ class MpiSession final : public Session {
   }
 
  private:
-  Environment environment_;  // first in, last out
+  std::vector<Link> links_;  // closed after MPI_Finalize, when no rank watches them any more
+  Environment environment_;  // first in, last out of MPI
   Communicator comm_;
   int rank_ = 0;
   int size_ = 1;
   long long bytes_sent_ = 0;
   long long collectives_ = 0;
   double seconds_ = 0.0;
-  std::optional<PeerWatch> watch_;  // last in, first out: stopped before MPI_Finalize
+  std::optional<PeerWatch> watch_;
 };
 
 }  // namespace

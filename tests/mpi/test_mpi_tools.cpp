@@ -157,6 +157,21 @@ TEST_F(Mpi, AKilledRankEndsTheJobNonZeroWithOneLineAndNoOutput) {
   EXPECT_EQ(nlohmann::json::parse(icv_test::slurp(ck))["format"], "cgpip-checkpoint");
 }
 
+// Rank 0's death is told by rank 1, through its liveness link to rank 0.
+TEST_F(Mpi, AKilledRankZeroIsToldByRankOne) {
+  const std::string ck = dir / "ck.json", out = dir / "out.json", errors = dir / "errors.txt";
+  const std::string command = std::string(ICV_MPIEXEC) + " --mca odls_base_sigkill_timeout 10 " +
+                              mpirun(3, "cgpip-evolve") + " --dataset " + q(dir / "data/manifest.json") +
+                              " --time-budget 600 --quiet --mpi --checkpoint " + q(ck) + " --out " + q(out);
+  // The oldest child of mpirun is the first rank started.
+  const int status = shell(background_run(command, ck, "kill -9 $(pgrep -o -P $MP)", errors));
+  EXPECT_NE(status, 0);
+  EXPECT_FALSE(fs::exists(out));
+  const std::string said = icv_test::slurp(errors);
+  EXPECT_EQ(icv_test::count_lines(said), 1) << said;
+  EXPECT_NE(said.find("cgpip-evolve: rank 0 (pid "), std::string::npos) << said;
+}
+
 TEST_F(Mpi, CtrlCOnMpirunWritesTheBestGenomeSoFar) {
   const std::string ck = dir / "ck.json", out = dir / "out.json";
   const std::string command = std::string(ICV_MPIEXEC) + " " + mpirun(2, "cgpip-evolve") + " --dataset " +
