@@ -49,6 +49,12 @@ nlohmann::json untimed(nlohmann::json j) {
   return j;
 }
 
+// Runs a shell script in the scratch folder; returns its exit status.
+int run_shell(const TempDir& dir, const std::string& script) {
+  std::ofstream(dir / "script.sh") << script;
+  return icv_test::run_program("/bin/sh", q(dir / "script.sh"), dir).status;
+}
+
 class Mpi : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -61,12 +67,7 @@ class Mpi : public ::testing::Test {
     return "--dataset " + q(dir / "data/manifest.json") + " --seed 3 --islands 5 --quiet --max-evals " +
            std::to_string(max_evals);
   }
-  // Runs a shell script in the scratch folder; returns its exit status.
-  int shell(const std::string& script) const {
-    std::ofstream(dir / "script.sh") << script;
-    const auto r = icv_test::run_program("/bin/sh", q(dir / "script.sh"), dir);
-    return r.status;
-  }
+  int shell(const std::string& script) const { return run_shell(dir, script); }
   TempDir dir;
 };
 
@@ -136,40 +137,45 @@ std::string background_run(const std::string& command, const std::string& checkp
          " ] && kill -0 $MP 2>/dev/null; do sleep 0.05; done\n" + action + "\nwait $MP\nexit $?\n";
 }
 
-TEST_F(Mpi, AKilledRankEndsTheJobNonZeroWithOneLineAndNoOutput) {
-  const std::string ck = dir / "ck.json", out = dir / "out.json";
-  // mpirun sends the live ranks SIGKILL a second after SIGTERM; on a loaded machine rank 0 might
-  // not be scheduled within it, so the test gives it ten (mpirun then waits them out twice).
+// A search on `ranks` ranks whose rank `which` (pgrep -n: the newest child of mpirun, the last rank
+// started; -o: the oldest, rank 0) is killed once the search is under way: mpirun's status and
+// what the job printed. mpirun sends the live ranks SIGKILL a second after SIGTERM; on a loaded
+// machine the rank that speaks might not be scheduled within it, so the test gives it ten.
+struct Killed {
+  int status = 0;
+  std::string said;
+};
+
+Killed run_and_kill(const TempDir& dir, int ranks, const std::string& which) {
+  const std::string ck = dir / "ck.json", errors = dir / "errors.txt";
   const std::string command = std::string(ICV_MPIEXEC) + " --mca odls_base_sigkill_timeout 10 " +
-                              mpirun(2, "cgpip-evolve") + " --dataset " + q(dir / "data/manifest.json") +
-                              " --time-budget 600 --quiet --mpi --checkpoint " + q(ck) + " --out " + q(out);
-  // The newest child of mpirun is the last rank started.
-  const std::string errors = dir / "errors.txt";
-  const int status = shell(background_run(command, ck, "kill -9 $(pgrep -n -P $MP)", errors));
-  EXPECT_NE(status, 0);
-  EXPECT_FALSE(fs::exists(out));
+                              mpirun(ranks, "cgpip-evolve") + " --dataset " + q(dir / "data/manifest.json") +
+                              " --time-budget 600 --quiet --mpi --checkpoint " + q(ck) + " --out " +
+                              q(dir / "out.json");
+  const int status =
+      run_shell(dir, background_run(command, ck, "kill -9 $(pgrep " + which + " -P $MP)", errors));
+  return {status, icv_test::slurp(errors)};
+}
+
+TEST_F(Mpi, AKilledRankEndsTheJobNonZeroWithOneLineAndNoOutput) {
+  const Killed k = run_and_kill(dir, 2, "-n");
+  EXPECT_NE(k.status, 0);
+  EXPECT_FALSE(fs::exists(dir / "out.json"));
   // Rank 0 says which rank died, in one line (mpirun -q adds nothing of its own).
-  const std::string said = icv_test::slurp(errors);
-  EXPECT_EQ(icv_test::count_lines(said), 1) << said;
-  EXPECT_NE(said.find("cgpip-evolve: rank 1 (pid "), std::string::npos) << said;
-  EXPECT_NE(said.find("died during the run"), std::string::npos) << said;
+  EXPECT_EQ(icv_test::count_lines(k.said), 1) << k.said;
+  EXPECT_NE(k.said.find("cgpip-evolve: rank 1 (pid "), std::string::npos) << k.said;
+  EXPECT_NE(k.said.find("died during the run"), std::string::npos) << k.said;
   // The last checkpoint stays usable.
-  EXPECT_EQ(nlohmann::json::parse(icv_test::slurp(ck))["format"], "cgpip-checkpoint");
+  EXPECT_EQ(nlohmann::json::parse(icv_test::slurp(dir / "ck.json"))["format"], "cgpip-checkpoint");
 }
 
 // Rank 0's death is told by rank 1, through its liveness link to rank 0.
 TEST_F(Mpi, AKilledRankZeroIsToldByRankOne) {
-  const std::string ck = dir / "ck.json", out = dir / "out.json", errors = dir / "errors.txt";
-  const std::string command = std::string(ICV_MPIEXEC) + " --mca odls_base_sigkill_timeout 10 " +
-                              mpirun(3, "cgpip-evolve") + " --dataset " + q(dir / "data/manifest.json") +
-                              " --time-budget 600 --quiet --mpi --checkpoint " + q(ck) + " --out " + q(out);
-  // The oldest child of mpirun is the first rank started.
-  const int status = shell(background_run(command, ck, "kill -9 $(pgrep -o -P $MP)", errors));
-  EXPECT_NE(status, 0);
-  EXPECT_FALSE(fs::exists(out));
-  const std::string said = icv_test::slurp(errors);
-  EXPECT_EQ(icv_test::count_lines(said), 1) << said;
-  EXPECT_NE(said.find("cgpip-evolve: rank 0 (pid "), std::string::npos) << said;
+  const Killed k = run_and_kill(dir, 3, "-o");
+  EXPECT_NE(k.status, 0);
+  EXPECT_FALSE(fs::exists(dir / "out.json"));
+  EXPECT_EQ(icv_test::count_lines(k.said), 1) << k.said;
+  EXPECT_NE(k.said.find("cgpip-evolve: rank 0 (pid "), std::string::npos) << k.said;
 }
 
 TEST_F(Mpi, CtrlCOnMpirunWritesTheBestGenomeSoFar) {
