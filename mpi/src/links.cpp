@@ -7,7 +7,6 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <array>
 #include <cerrno>
 #include <cstring>
 #include <string>
@@ -24,12 +23,6 @@ void say_goodbye(const std::vector<Link>& links) {
 
 namespace {
 
-struct Address {
-  std::array<char, 256> host{};
-  int port = 0;  // 0: rank 0 could not listen
-};
-
-// A listening socket on every interface, on a port the kernel chooses; -1 on failure.
 // IPv6 with IPv4 peers mapped when the kernel has IPv6, else IPv4.
 int listen_anywhere(int& port) {
   if (const int fd = ::socket(AF_INET6, SOCK_STREAM | SOCK_CLOEXEC, 0); fd >= 0) {
@@ -63,11 +56,11 @@ int listen_anywhere(int& port) {
 
 // Connects to host:port within `timeout_ms` (a host that drops the packets must not hang the
 // start) and sends this rank's number; -1 on failure.
-int connect_to(const Address& to, int rank, int timeout_ms) {
+int connect_to(const std::string& host, int port, int rank, int timeout_ms) {
   addrinfo hints{};
   hints.ai_socktype = SOCK_STREAM;
   addrinfo* found = nullptr;
-  if (::getaddrinfo(to.host.data(), std::to_string(to.port).c_str(), &hints, &found) != 0) return -1;
+  if (::getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found) != 0) return -1;
   int fd = -1;
   for (addrinfo* a = found; a != nullptr && fd < 0; a = a->ai_next) {
     fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC | SOCK_NONBLOCK, a->ai_protocol);
@@ -110,21 +103,16 @@ int read_rank(int fd) {
 
 }  // namespace
 
-std::vector<Link> open_links(MPI_Comm comm, int rank, int size) {
+std::vector<Link> open_links(MPI_Comm comm, int rank, int size, const std::string& rank0_host,
+                             bool beside_rank0) {
   std::vector<Link> links;
   if (size < 2) return links;
-  Address address;
-  int listener = -1;
-  if (rank == 0) {
-    ::gethostname(address.host.data(), address.host.size() - 1);
-    listener = listen_anywhere(address.port);
-  }
-  MPI_Bcast(&address, sizeof address, MPI_BYTE, 0, comm);
-  int connected = 1;
-  if (address.port == 0) {
-    connected = 0;
-  } else if (rank != 0) {
-    const int fd = connect_to(address, rank, 5000);
+  int port = 0;  // 0: rank 0 could not listen
+  const int listener = rank == 0 ? listen_anywhere(port) : -1;
+  MPI_Bcast(&port, 1, MPI_INT, 0, comm);
+  int connected = port != 0;
+  if (connected && rank != 0) {
+    const int fd = connect_to(beside_rank0 ? "127.0.0.1" : rank0_host, port, rank, 5000);
     connected = fd >= 0;
     if (fd >= 0) links.emplace_back(0, fd);
   }

@@ -6,6 +6,7 @@
 
 #include <mpi.h>
 
+#include <string>
 #include <vector>
 
 namespace icv::mpi {
@@ -33,9 +34,11 @@ inline constexpr char kGoodbye = 'b';
 // Sends kGoodbye on every link (at the end of a normal run, after this rank stopped watching).
 void say_goodbye(const std::vector<Link>& links);
 
-// Collective over `comm`: rank 0 gets a link to every other rank, each other rank one to rank 0.
-// Empty on every rank when any rank could not connect (a firewall, no route to rank 0's host
-// name): the caller falls back to watching the pids of its own host.
-std::vector<Link> open_links(MPI_Comm comm, int rank, int size);
+// Collective over `comm`: rank 0 gets a link to every other rank, each other rank one to rank 0,
+// which it reaches at `rank0_host`, or over loopback when `beside_rank0` (the same host). Empty on
+// every rank when any rank could not connect (a firewall, no route to rank 0's host name): then a
+// death is told by mpirun alone.
+std::vector<Link> open_links(MPI_Comm comm, int rank, int size, const std::string& rank0_host,
+                             bool beside_rank0);
 
 }  // namespace icv::mpi

@@ -1,11 +1,8 @@
 // Telling a dead rank from Ctrl-C (issue 16). When a rank dies, mpirun sends the others SIGTERM,
 // the same signal it passes Ctrl-C on as, and SIGKILL a second later, so without more the job
 // ends with mpirun's status and no word from the tool. A rank cannot tell the two apart from the
-// signal, but it can watch the other ranks: through the liveness links (links.hpp), whose other
-// end reads end-of-file the moment a rank dies, on any node; or, where the links could not be
-// opened, through the pids of the ranks on its own host. A rank that ends normally says goodbye on
-// its links first; without links, MPI_Finalize's fence keeps it from exiting before the others
-// finalise. So a rank gone without a word has died.
+// signal, but it can watch the liveness links (links.hpp): a rank that ends normally says goodbye
+// on them first, so a link that closes without a word belongs to a rank that died.
 #pragma once
 
 #include <string>
@@ -16,23 +13,16 @@
 
 namespace icv::mpi {
 
-struct LocalRank {
-  int rank = 0;
-  long long pid = 0;
-};
-
 // Where each rank runs, by rank, for the message: "pid 4711 on node01".
 using Places = std::vector<std::string>;
 
-// Watches until destroyed: rank 0 its links to every rank, the others their link to rank 0; without
-// links, the ranks of `local` (this host's, this one included). When a rank has gone, one rank
-// prints "<tool>: rank R (pid P on HOST) died ..." on stderr (rank 0, or rank 1 when rank 0 died; without
-// links, the lowest live rank of the host), and the rank ends at once with status 1, before its
-// collectives wait on the dead rank: no output file is written.
+// Watches `links` until destroyed: rank 0 its links to every rank, the others their link to
+// rank 0. When a rank has died, rank 0 (rank 1 when rank 0 died) prints "<tool>: rank R (pid P on
+// HOST) died ..." on stderr, and the rank ends at once with status 1, before its collectives wait
+// on the dead rank: no output file is written. Without links it does nothing.
 class PeerWatch {
  public:
-  PeerWatch(std::string tool, int rank, Places places, const std::vector<Link>& links,
-            std::vector<LocalRank> local);
+  PeerWatch(std::string tool, int rank, Places places, const std::vector<Link>& links);
   PeerWatch(const PeerWatch&) = delete;
   PeerWatch& operator=(const PeerWatch&) = delete;
 

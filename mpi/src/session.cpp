@@ -2,13 +2,11 @@
 #include "icv/mpi/session.hpp"
 
 #include <mpi.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
 #include <cgpip/dataset.hpp>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -66,41 +64,20 @@ class Communicator {
   MPI_Comm comm_ = MPI_COMM_NULL;
 };
 
-// Where a rank runs: its host and PID namespace (two containers may share a host name) and its pid.
+// Where every rank runs, by rank: its host name and pid (one all-gather at the start, not counted
+// in the traffic).
 struct Whereabouts {
   std::array<char, 256> host{};
-  unsigned long long pid_namespace = 0;
   long long pid = 0;
 };
 
-Whereabouts whereabouts() {
-  Whereabouts w;
-  gethostname(w.host.data(), w.host.size() - 1);
-  struct stat ns {};
-  if (stat("/proc/self/ns/pid", &ns) == 0) w.pid_namespace = static_cast<unsigned long long>(ns.st_ino);
-  w.pid = static_cast<long long>(getpid());
-  return w;
-}
-
-// Where every rank runs, for the messages, and the ranks on this rank's host, this one included
-// (one all-gather at the start, not counted in the traffic).
-struct Ranks {
-  Places places;
-  std::vector<LocalRank> local;
-};
-
-Ranks gather_ranks(MPI_Comm comm, int size) {
-  const Whereabouts mine = whereabouts();
+std::vector<Whereabouts> gather_whereabouts(MPI_Comm comm, int size) {
+  Whereabouts mine;
+  gethostname(mine.host.data(), mine.host.size() - 1);
+  mine.pid = static_cast<long long>(getpid());
   std::vector<Whereabouts> all(static_cast<std::size_t>(size));
   check(MPI_Allgather(&mine, sizeof mine, MPI_BYTE, all.data(), sizeof mine, MPI_BYTE, comm), "Allgather");
-  Ranks ranks;
-  for (int r = 0; r < size; ++r) {
-    const Whereabouts& w = all[static_cast<std::size_t>(r)];
-    ranks.places.push_back("pid " + std::to_string(w.pid) + " on " + w.host.data());
-    if (std::strcmp(w.host.data(), mine.host.data()) == 0 && w.pid_namespace == mine.pid_namespace)
-      ranks.local.push_back({r, w.pid});
-  }
-  return ranks;
+  return all;
 }
 
 class MpiSession final : public Session {
@@ -109,9 +86,14 @@ class MpiSession final : public Session {
     check(MPI_Comm_rank(comm_.get(), &rank_), "Comm_rank");
     check(MPI_Comm_size(comm_.get(), &size_), "Comm_size");
     const std::string tool = argc > 0 ? std::filesystem::path(argv[0]).filename().string() : "icv";
-    Ranks ranks = gather_ranks(comm_.get(), size_);
-    links_ = open_links(comm_.get(), rank_, size_);
-    watch_.emplace(tool, rank_, std::move(ranks.places), links_, std::move(ranks.local));
+    const std::vector<Whereabouts> all = gather_whereabouts(comm_.get(), size_);
+    Places places;
+    for (const Whereabouts& w : all)
+      places.push_back("pid " + std::to_string(w.pid) + " on " + w.host.data());
+    const std::string rank0_host = all.front().host.data();
+    links_ = open_links(comm_.get(), rank_, size_, rank0_host,
+                        rank0_host == all[static_cast<std::size_t>(rank_)].host.data());
+    watch_.emplace(tool, rank_, std::move(places), links_);
   }
   ~MpiSession() override {
     // A normal end: stop watching, then tell the other ranks, so that this rank's exit is no alarm.
