@@ -13,12 +13,7 @@
 #include <vector>
 
 #include "cgpip/median.hpp"
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define CGPIP_CLONES [[gnu::target_clones("avx2", "default")]]
-#else
-#define CGPIP_CLONES
-#endif
+#include "target_clones.hpp"
 
 namespace cgpip {
 
