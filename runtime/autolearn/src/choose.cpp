@@ -92,7 +92,8 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
     return choice;
   }
   const RegionOptions& ro = options.region;
-  std::vector<RegionCandidate> candidates = region_candidates(view.left, view.right, fixation, ro);
+  cv::Mat1f disparity;  // the pair's, for the feature cluster's check below
+  std::vector<RegionCandidate> candidates = region_candidates(view.left, view.right, fixation, ro, disparity);
   double best_score = 0;
   std::string background, best_weak;
   double best_weak_agreement = -1;
@@ -148,7 +149,7 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
       choice = Choice{};
       // A cluster on the table's grain lies on the table in depth, however its colour differs.
       std::string why = background_of(view.left, hull, ro);
-      if (why.empty()) why = flat_of(view.left, view.right, hull, ro);
+      if (why.empty()) why = flat_of(disparity, hull, ro);
       if (!why.empty()) {
         tried.push_back("features: " + why);
         choice.reason = "skipped: " + why + " (the feature cluster)";

@@ -374,11 +374,7 @@ RegionCandidate make(Pair& p, cv::Point fixation, const std::string& method, con
   return c;
 }
 
-}  // namespace
-
-std::vector<RegionCandidate> region_candidates(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
-                                               const RegionOptions& options) {
-  Pair p = prepare_pair(left, right, fixation, options);
+std::vector<RegionCandidate> candidates_of(Pair& p, cv::Point fixation, const RegionOptions& options) {
   std::vector<std::string> methods;
   for (double t : options.colour_tolerances) methods.push_back("colour-" + std::to_string(std::lround(t)));
   if (options.grabcut) {
@@ -391,6 +387,22 @@ std::vector<RegionCandidate> region_candidates(const cv::Mat& left, const cv::Ma
     RegionCandidate c = make(p, fixation, m, options);
     if (!c.method.empty()) out.push_back(std::move(c));
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<RegionCandidate> region_candidates(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
+                                               const RegionOptions& options) {
+  Pair p = prepare_pair(left, right, fixation, options);
+  return candidates_of(p, fixation, options);
+}
+
+std::vector<RegionCandidate> region_candidates(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
+                                               const RegionOptions& options, cv::Mat1f& disparity) {
+  Pair p = prepare_pair(left, right, fixation, options);
+  std::vector<RegionCandidate> out = candidates_of(p, fixation, options);
+  disparity = disparity_of(p, options);
   return out;
 }
 
@@ -511,6 +523,13 @@ std::string flat_of(const cv::Mat& left, const cv::Mat& right, const cv::Mat1b& 
   cv::Mat1b m;
   Pair p = working_pair(left, right, mask, options, m);
   return flat_reason(disparity_of(p, options), m, options);
+}
+
+std::string flat_of(const cv::Mat1f& disparity, const cv::Mat1b& mask, const RegionOptions& options) {
+  if (disparity.empty() || mask.empty()) throw icv::InputError("flat_of: an empty disparity or mask");
+  cv::Mat1b m;
+  cv::resize(mask, m, disparity.size(), 0, 0, cv::INTER_NEAREST);
+  return flat_reason(disparity, m, options);
 }
 
 cv::Mat1b surface_pixels(const cv::Mat& left, const cv::Mat& right, const RegionOptions& options) {

@@ -86,6 +86,12 @@ struct RegionCandidate {
 std::vector<RegionCandidate> region_candidates(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
                                                const RegionOptions& options = {});
 
+// As above; `disparity` also receives the pair's SGBM disparity at the working width, on which the
+// candidates were judged, so that more regions of the pair can be judged by flat_of without a
+// second SGBM.
+std::vector<RegionCandidate> region_candidates(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
+                                               const RegionOptions& options, cv::Mat1f& disparity);
+
 // The same method as `like` (its name) at another fixation, e.g. in another view; an empty
 // candidate (method "") when that method makes nothing there.
 RegionCandidate region_candidate(const cv::Mat& left, const cv::Mat& right, cv::Point fixation,
@@ -118,6 +124,9 @@ Relief relief_of(const cv::Mat& left, const cv::Mat& right, const cv::Mat1b& mas
 // surround in depth (...): the table or the wall"; "" when it does, or when that cannot be told.
 std::string flat_of(const cv::Mat& left, const cv::Mat& right, const cv::Mat1b& mask,
                     const RegionOptions& options = {});
+
+// The same on `disparity`, the pair's from region_candidates (the mask at the images' size).
+std::string flat_of(const cv::Mat1f& disparity, const cv::Mat1b& mask, const RegionOptions& options = {});
 
 // The pixels of the left image (input size) on the scene's dominant surface in depth: the plane
 // most known SGBM disparities of the pair lie on within relief_disparity (RANSAC at the working
