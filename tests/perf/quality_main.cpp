@@ -65,6 +65,11 @@ int main(int argc, char** argv) {
                "Choose the champion best on the held-out pixels");
   app.add_option("--patience", config.patience, "Stop after N syncs without a better held-out score");
   app.add_flag("--no-parsimony", no_parsimony, "Disable the preference for shorter programs");
+  app.add_option("--islands", config.islands, "Islands");
+  app.add_option("--offspring", config.offspring, "Offspring of each island's 1+lambda strategy");
+  app.add_option("--sync-interval", config.sync_interval, "Generations between synchronisations");
+  app.add_option("--mutation-rate", config.mutation_rate, "Share of the genes redrawn in an offspring");
+  app.add_option("--nodes", config.nodes, "Nodes of a genome");
   app.add_flag("--curve", curve, "Also score the champion at 1k, 2k, 5k, 10k, 20k, 50k ... evaluations");
   app.add_flag("--baselines", baselines, "Also train and score Otsu, channel box and the random forest");
   app.add_flag("--json", json, "JSON lines output");
