@@ -113,6 +113,10 @@ void add_segmentation_flags(CLI::App& app, Flags& f) {
                  "around it in depth (a patch of table or wall; 0..1, 0: off)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app.add_option("--join", o.region.join,
+                 "Join the region chosen at a fixation with the colour regions that meet it at its depth "
+                 "(a lid and its body; true or false)")
+      ->capture_default_str();
   app.add_option("--suppress-surface", o.suppress_surface,
                  "Scale the saliency down on the pixels of the table's plane in depth before fixating "
                  "(true or false)")

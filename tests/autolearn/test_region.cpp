@@ -40,10 +40,11 @@ struct Scene {
 };
 
 // Seed 101: three plain balls, a striped ball and a noise-textured cylinder on the wooden table.
-Scene simulate(const TempDir& dir) {
-  const auto r = run_tool(
-      "icv-sim",
-      "--objects 5 --frames 1 --seed 101 --image-size 640x480 --out " + q(dir / "sim") + " --quiet", dir);
+Scene simulate(const TempDir& dir, int seed = 101) {
+  const auto r = run_tool("icv-sim",
+                          "--objects 5 --frames 1 --seed " + std::to_string(seed) +
+                              " --image-size 640x480 --out " + q(dir / "sim") + " --quiet",
+                          dir);
   EXPECT_EQ(r.status, 0) << r.err;
   Scene s;
   s.left = cv::imread((dir.path() / "sim/left/00000000.ppm").string(), cv::IMREAD_COLOR);
@@ -109,6 +110,46 @@ TEST(RegionSegmentation, TheTableAndTheWallAreRecognisedNotSegmented) {
     for (const auto& c : candidates) named += c.background.empty() ? 0 : 1;
     EXPECT_GE(named, 1) << "a reason is given at (" << at.x << ", " << at.y << ")";
   }
+}
+
+cv::Mat1b truth_of(const TempDir& dir, const std::string& name) {
+  const cv::Mat truth =
+      cv::imread((dir.path() / "sim/masks" / name / "left/00000000.png").string(), cv::IMREAD_GRAYSCALE);
+  cv::Mat1b mask;
+  if (!truth.empty()) cv::compare(truth, 127, mask, cv::CMP_GT);
+  return mask;
+}
+
+// Issue 20: a cylinder's lit lid is a region of its own colour. Joined with the region that meets it
+// at its depth (the body below its front edge), the region is the whole cylinder; a ball that meets
+// nothing at its depth stays as it is. Random scene 507: a white cylinder, a yellow ball.
+TEST(RegionSegmentation, ALidIsJoinedWithItsBodyAndALoneBallStaysAsItIs) {
+  TempDir dir;
+  const Scene s = simulate(dir, 507);
+  ASSERT_FALSE(s.left.empty());
+  const cv::Mat1b cylinder = truth_of(dir, "white_cylinder"), ball = truth_of(dir, "yellow_ball");
+  ASSERT_FALSE(cylinder.empty());
+  ASSERT_FALSE(ball.empty());
+  // The lid: the middle of the top tenth of the cylinder's rows.
+  const cv::Rect box = cv::boundingRect(cylinder);
+  const cv::Point lid(box.x + box.width / 2, box.y + box.height / 10);
+  ASSERT_TRUE(cylinder(lid));
+  const auto part = icv::autolearn::region_candidate(s.left, s.right, lid, "grabcut-disparity");
+  const auto whole = icv::autolearn::region_candidate(s.left, s.right, lid, "grabcut-disparity+join");
+  ASSERT_FALSE(part.method.empty());
+  ASSERT_FALSE(whole.method.empty());
+  EXPECT_LT(iou(part.left, cylinder), 0.6) << "the lid alone";
+  EXPECT_GT(iou(whole.left, cylinder), 0.8) << "the lid and the body";
+  EXPECT_GE(whole.eye_agreement, 0.6);
+  // The right eye's region is joined too.
+  EXPECT_GT(iou(icv::autolearn::shift_mask(whole.left, whole.shift), whole.right), 0.7);
+
+  const cv::Rect ball_box = cv::boundingRect(ball);
+  const cv::Point centre(ball_box.x + ball_box.width / 2, ball_box.y + ball_box.height / 2);
+  const auto lone = icv::autolearn::region_candidate(s.left, s.right, centre, "colour-10");
+  const auto lone_joined = icv::autolearn::region_candidate(s.left, s.right, centre, "colour-10+join");
+  EXPECT_EQ(cv::countNonZero(lone.left != lone_joined.left), 0);
+  EXPECT_GT(iou(lone_joined.left, ball), 0.5);
 }
 
 // Issue 20: a patch of table that passes the colour checks is still no object: it lies on the

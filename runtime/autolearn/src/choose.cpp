@@ -71,6 +71,26 @@ std::optional<Choice> on_a_surface(const std::vector<RegionCandidate>& candidate
   return choice;
 }
 
+// A usable candidate's score: its eyes' agreement times (1 + its mean agreement in the other views) / 2;
+// `in_views` receives it and its segmentations there. Said in `tried`.
+double scored(const std::vector<View>& views, const saliency::Winner& winner, const RegionCandidate& c,
+              const RegionOptions& ro, std::vector<RegionCandidate>& in_views,
+              std::vector<std::string>& tried) {
+  in_views = {c};
+  double views_sum = 0;
+  for (std::size_t k = 1; k < views.size(); ++k) {
+    const auto at = fixation_in(views[k], winner, views.front(), c.left);
+    in_views.push_back(at ? region_candidate(views[k].left, views[k].right, *at, c.method, ro)
+                          : RegionCandidate{});
+    views_sum += view_agreement(c, in_views.back());
+  }
+  const double views_mean = views.size() > 1 ? views_sum / static_cast<double>(views.size() - 1) : 1.0;
+  const double score = c.eye_agreement * (0.5 + 0.5 * views_mean);
+  tried.push_back(c.method + ": eyes agree " + fixed(c.eye_agreement) + ", views " + fixed(views_mean) +
+                  ", score " + fixed(score));
+  return score;
+}
+
 }  // namespace
 
 Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv::Point fixation,
@@ -114,24 +134,31 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
       }
       continue;
     }
-    std::vector<RegionCandidate> in_views{c};
-    double views_sum = 0;
-    for (std::size_t k = 1; k < views.size(); ++k) {
-      const auto at = fixation_in(views[k], winner, view, c.left);
-      in_views.push_back(at ? region_candidate(views[k].left, views[k].right, *at, c.method, ro)
-                            : RegionCandidate{});
-      views_sum += view_agreement(c, in_views.back());
-    }
-    const double views_mean = views.size() > 1 ? views_sum / static_cast<double>(views.size() - 1) : 1.0;
-    const double score = c.eye_agreement * (0.5 + 0.5 * views_mean);
-    tried.push_back(c.method + ": eyes agree " + fixed(c.eye_agreement) + ", views " + fixed(views_mean) +
-                    ", score " + fixed(score));
+    std::vector<RegionCandidate> in_views;
+    const double score = scored(views, winner, c, ro, in_views, tried);
     if (score > best_score) {
       best_score = score;
       choice.method = c.method;
       choice.left = c.left;
       choice.shift = c.shift;
       choice.in_views = std::move(in_views);
+    }
+  }
+  if (!choice.method.empty() && ro.join) {
+    // The region chosen may be a part of its object (a lit lid, one face): joined with the regions
+    // that meet it at its depth, it is chosen instead unless its eyes or views agree much less.
+    RegionCandidate j = region_candidate(view.left, view.right, fixation, choice.method + "+join", ro);
+    const bool grown = cv::countNonZero(j.left) > cv::countNonZero(choice.left) * 21 / 20;
+    if (grown && j.usable() && j.eye_agreement >= ro.min_eye_agreement) {
+      std::vector<RegionCandidate> in_views;
+      const double score = scored(views, winner, j, ro, in_views, tried);
+      if (score >= ro.join_score * best_score) {
+        best_score = score;
+        choice.method = j.method;
+        choice.left = j.left;
+        choice.shift = j.shift;
+        choice.in_views = std::move(in_views);
+      }
     }
   }
   if (auto skipped = on_a_surface(candidates)) return *skipped;

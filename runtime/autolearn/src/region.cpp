@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <utility>
 
 #include "icv/base/error.hpp"
 #include "icv/stereo/disparity.hpp"
+#include "plane.hpp"
 
 namespace icv::autolearn {
 
@@ -48,7 +51,7 @@ Eye prepare(const cv::Mat& image, double f) {
 }
 
 // The connected component of `m` at p (or the nearest one within 3 px), holes filled; empty when none.
-cv::Mat1b component_at(const cv::Mat1b& m, cv::Point p) {
+cv::Mat1b component_at(const cv::Mat1b& m, cv::Point p, bool fill_holes = true) {
   cv::Mat1i labels;
   cv::connectedComponents(m, labels, 8, CV_32S);
   int label = 0;
@@ -63,6 +66,7 @@ cv::Mat1b component_at(const cv::Mat1b& m, cv::Point p) {
   if (label == 0) return {};
   cv::Mat1b component;
   cv::compare(labels, label, component, cv::CMP_EQ);
+  if (!fill_holes) return component;
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(component, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   cv::Mat1b filled(m.size(), uchar{0});
@@ -70,11 +74,11 @@ cv::Mat1b component_at(const cv::Mat1b& m, cv::Point p) {
   return filled;
 }
 
-cv::Mat1b clean(const cv::Mat1b& m, cv::Point p) {
+cv::Mat1b clean(const cv::Mat1b& m, cv::Point p, bool fill_holes = true) {
   cv::Mat1b out;
   cv::morphologyEx(m, out, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
   cv::morphologyEx(out, out, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
-  return component_at(out, p);
+  return component_at(out, p, fill_holes);
 }
 
 cv::Vec3b median_colour(const cv::Mat& lab, cv::Point p) {
@@ -90,14 +94,14 @@ cv::Vec3b median_colour(const cv::Mat& lab, cv::Point p) {
   return out;
 }
 
-cv::Mat1b colour_region(const Eye& eye, cv::Point p, double tol) {
+cv::Mat1b colour_region(const Eye& eye, cv::Point p, double tol, bool fill_holes = true) {
   cv::Mat lab = eye.lab.clone();
   lab.at<cv::Vec3b>(p) = median_colour(eye.lab, p);
   cv::Mat1b mask(lab.rows + 2, lab.cols + 2, uchar{0});
   const cv::Scalar diff(2.5 * tol, tol, tol);
   cv::floodFill(lab, mask, p, cv::Scalar(), nullptr, diff, diff,
                 4 | cv::FLOODFILL_FIXED_RANGE | cv::FLOODFILL_MASK_ONLY | (255 << 8));
-  return clean(mask(cv::Rect(1, 1, lab.cols, lab.rows)).clone(), p);
+  return clean(mask(cv::Rect(1, 1, lab.cols, lab.rows)).clone(), p, fill_holes);
 }
 
 // Pixels connected to p at p's disparity (the median of the known ones around it).
@@ -209,70 +213,6 @@ std::string background_reason(const Eye& eye, const cv::Mat1b& m, const RegionOp
   return "";
 }
 
-// A plane d = a x + b y + c.
-struct Plane {
-  double a = 0, b = 0, c = 0;
-  double at(double x, double y) const { return a * x + b * y + c; }
-};
-
-// Least squares over the points within `tol` of `p` (p itself when fewer than 3).
-Plane refit(const std::vector<cv::Point3f>& pts, const Plane& p, double tol) {
-  cv::Matx33d ata = cv::Matx33d::zeros();
-  cv::Vec3d atb(0, 0, 0);
-  int n = 0;
-  for (const auto& q : pts) {
-    if (std::abs(q.z - p.at(q.x, q.y)) > tol) continue;
-    const cv::Vec3d r(q.x, q.y, 1.0);
-    ata += r * r.t();
-    atb += r * static_cast<double>(q.z);
-    ++n;
-  }
-  cv::Vec3d s;
-  if (n < 3 || !cv::solve(ata, atb, s, cv::DECOMP_CHOLESKY)) return p;
-  return {s[0], s[1], s[2]};
-}
-
-int inliers(const std::vector<cv::Point3f>& pts, const Plane& p, double tol) {
-  int n = 0;
-  for (const auto& q : pts) n += std::abs(q.z - p.at(q.x, q.y)) <= tol ? 1 : 0;
-  return n;
-}
-
-// The plane most of `pts` (x, y, disparity) lie on within `tol`: RANSAC over triples drawn by a
-// generator of a fixed seed (the same points give the same plane), then least squares.
-Plane fit_plane(const std::vector<cv::Point3f>& pts, double tol, int& best_inliers) {
-  cv::RNG rng(0x7ab1e);
-  Plane best;
-  best_inliers = -1;
-  const int n = static_cast<int>(pts.size());
-  for (int it = 0; it < 200 && n >= 3; ++it) {
-    const cv::Point3f &p = pts[rng.uniform(0, n)], &q = pts[rng.uniform(0, n)], &r = pts[rng.uniform(0, n)];
-    const cv::Matx33d m(p.x, p.y, 1, q.x, q.y, 1, r.x, r.y, 1);
-    cv::Vec3d s;
-    if (std::abs(cv::determinant(m)) < 1e-6 || !cv::solve(m, cv::Vec3d(p.z, q.z, r.z), s)) continue;
-    const Plane candidate{s[0], s[1], s[2]};
-    const int k = inliers(pts, candidate, tol);
-    if (k > best_inliers) {
-      best_inliers = k;
-      best = candidate;
-    }
-  }
-  if (best_inliers < 3) return best;
-  best = refit(pts, refit(pts, best, tol), tol);
-  best_inliers = inliers(pts, best, tol);
-  return best;
-}
-
-// The known disparities of `disparity` under `m`, every `step`-th in each direction.
-std::vector<cv::Point3f> known_points(const cv::Mat1f& disparity, const cv::Mat1b& m, int step) {
-  std::vector<cv::Point3f> pts;
-  for (int y = 0; y < m.rows; y += step)
-    for (int x = 0; x < m.cols; x += step)
-      if (m(y, x) && stereo::known(disparity(y, x)))
-        pts.emplace_back(static_cast<float>(x), static_cast<float>(y), disparity(y, x));
-  return pts;
-}
-
 struct Pair {
   Eye left, right;
   cv::Mat1f disparity;  // computed when a method needs it
@@ -317,6 +257,92 @@ std::string flat_reason(const cv::Mat1f& disparity, const cv::Mat1b& m, const Re
          percent(o.min_relief) + " needed): the table or the wall";
 }
 
+cv::Mat1b disk_of(int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}); }
+
+// The median of the known disparities under `m`; nullopt when fewer than 10 are known.
+std::optional<float> median_disparity(const cv::Mat1f& d, const cv::Mat1b& m) {
+  std::vector<float> v;
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      if (m(y, x) && stereo::known(d(y, x))) v.push_back(d(y, x));
+  if (v.size() < 10) return std::nullopt;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// `m` joined with the colour regions (tolerance tol) that touch it along a good part of the smaller
+// one's outline at its depth: a cylinder's lit lid and its body, two faces of a box. A region joins
+// when it is no background, stands off its surround in depth, and the disparities of the two on
+// either side of where they meet agree within disparity_tolerance. Working pixels.
+cv::Mat1b joined(const Eye& eye, const cv::Mat1f& d, const cv::Mat1b& m, double tol, const RegionOptions& o) {
+  cv::Mat1b near_m, ring, covered;
+  cv::dilate(m, near_m, disk_of(2));
+  cv::dilate(m, ring, disk_of(5));
+  ring.setTo(0, near_m);
+  covered = near_m.clone();
+  cv::Mat1b out = m.clone();
+  const double max_px = o.max_area * static_cast<double>(m.total());
+  for (int tries = 0; tries < 12; ++tries) {
+    cv::Mat1b open_ring = ring.clone();
+    open_ring.setTo(0, covered);
+    std::vector<cv::Point> left;
+    cv::findNonZero(open_ring, left);
+    if (left.empty()) break;
+    const cv::Point at = left.front();
+    // Holes are not filled: a flood of the table around the region holds it and its body as holes.
+    cv::Mat1b f = colour_region(eye, at, tol, false);
+    cv::circle(covered, at, 3, cv::Scalar(255), cv::FILLED);
+    if (f.empty()) continue;
+    covered.setTo(255, f);
+    const double area = cv::countNonZero(f);
+    if (area < o.min_area * static_cast<double>(m.total()) || area + cv::countNonZero(out) > max_px) continue;
+    // Mostly the region itself (its colour floods back into it): no other surface.
+    if (2 * cv::countNonZero(f & m) > area) continue;
+    // A region joins only where its relief can be told and it stands off (a shadow beside the
+    // object, or a patch at the image's edge, often cannot be told).
+    const Relief relief = region_relief(d, f, o);
+    if (!background_reason(eye, f, o).empty() || !relief.decided || relief.nearer < o.min_relief) continue;
+    // Where they meet: each one's pixels within 6 px of the other.
+    const cv::Mat1b& smaller = area < cv::countNonZero(m) ? f : m;
+    const cv::Mat1b& other = area < cv::countNonZero(m) ? m : f;
+    cv::Mat1b inner, outline, other_near;
+    cv::erode(smaller, inner, disk_of(1));
+    cv::subtract(smaller, inner, outline);
+    cv::dilate(other, other_near, disk_of(3));
+    const double contact =
+        cv::countNonZero(outline & other_near) / std::max(1.0, 1.0 * cv::countNonZero(outline));
+    if (contact < 0.2) continue;
+    cv::Mat1b f_near, m_near;
+    cv::dilate(m, m_near, disk_of(6));
+    cv::dilate(f, f_near, disk_of(6));
+    cv::Mat1b f_side, m_side;
+    cv::bitwise_and(f, m_near, f_side);
+    cv::bitwise_and(m, f_near, m_side);
+    const auto df = median_disparity(d, f_side), dm = median_disparity(d, m_side);
+    if (!df || !dm || std::abs(*df - *dm) > o.disparity_tolerance) continue;
+    cv::bitwise_or(out, f, out);
+  }
+  if (cv::countNonZero(out) == cv::countNonZero(m)) return m;
+  cv::morphologyEx(out, out, cv::MORPH_CLOSE, disk_of(2));
+  return out;
+}
+
+// A method's name without "+join", and whether it asks for the join.
+std::pair<std::string, bool> base_method(const std::string& method) {
+  const std::string suffix = "+join";
+  if (method.size() > suffix.size() &&
+      method.compare(method.size() - suffix.size(), suffix.size(), suffix) == 0)
+    return {method.substr(0, method.size() - suffix.size()), true};
+  return {method, false};
+}
+
+// The tolerance the join floods at: the method's own for colour methods, the middle one otherwise.
+double join_tolerance(const std::string& method, const RegionOptions& o) {
+  if (method.rfind("colour-", 0) == 0) return std::stod(method.substr(7));
+  if (method.rfind("grabcut-colour-", 0) == 0) return std::stod(method.substr(15));
+  return o.colour_tolerances.empty() ? 10.0 : o.colour_tolerances[o.colour_tolerances.size() / 2];
+}
+
 // The method's mask in the left eye (seed: the left seed mask, or empty to make it).
 cv::Mat1b left_mask(Pair& p, cv::Point at, const std::string& method, const RegionOptions& o,
                     cv::Mat1b& seed) {
@@ -339,8 +365,10 @@ RegionCandidate make(Pair& p, cv::Point fixation, const std::string& method, con
   const cv::Point at(std::clamp(static_cast<int>(std::lround(fixation.x * p.f)), 0, p.left.bgr.cols - 1),
                      std::clamp(static_cast<int>(std::lround(fixation.y * p.f)), 0, p.left.bgr.rows - 1));
   cv::Mat1b seed;
-  const cv::Mat1b l = left_mask(p, at, method, o, seed);
+  const auto [base, join] = base_method(method);
+  cv::Mat1b l = left_mask(p, at, base, o, seed);
   if (l.empty()) return c;
+  if (join) l = joined(p.left, disparity_of(p, o), l, join_tolerance(base, o), o);  // l when nothing joins
   c.method = method;
   c.area = static_cast<double>(cv::countNonZero(l)) / static_cast<double>(l.total());
   c.background = background_reason(p.left, l, o);
@@ -354,10 +382,18 @@ RegionCandidate make(Pair& p, cv::Point fixation, const std::string& method, con
     const cv::Point ra(static_cast<int>(std::lround(static_cast<float>(at.x) + shift.x)),
                        static_cast<int>(std::lround(static_cast<float>(at.y) + shift.y)));
     if (cv::Rect(0, 0, l.cols, l.rows).contains(ra)) {
-      if (method.rfind("colour-", 0) == 0) {
-        r = colour_region(p.right, ra, std::stod(method.substr(7)));
+      if (base.rfind("colour-", 0) == 0) {
+        r = colour_region(p.right, ra, std::stod(base.substr(7)));
       } else {
         r = grabcut_region(p.right, shift_mask(seed, shift), ra);
+      }
+      if (join && !r.empty()) {
+        // The right eye's disparity, near enough for the join: the left one moved by the region's shift.
+        cv::Mat1f moved;
+        const cv::Mat t = (cv::Mat_<double>(2, 3) << 1, 0, shift.x, 0, 1, shift.y);
+        cv::warpAffine(disparity_of(p, o), moved, t, l.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                       cv::Scalar(stereo::kUnknown));
+        r = joined(p.right, moved, r, join_tolerance(base, o), o);
       }
     }
     if (!r.empty()) c.eye_agreement = iou(shift_mask(l, shift), r);

@@ -8,6 +8,8 @@
 //  - colour: a flood fill of the smoothed Lab image from the fixation's colour, at a few tolerances;
 //  - grabcut: OpenCV's grabCut seeded by the dense SGBM disparity region at the fixation (pixels
 //    connected to it at its disparity) or by the colour region, the fixation itself sure object.
+//  - <method>+join: the method's region joined with the colour regions that meet it at its depth
+//    (a cylinder's lit lid and its body), the same region when none does.
 //
 // A candidate's eye agreement is the IoU of the left mask moved by the match with the right one;
 // across views, the area it has in each view. Regions that are the table, the wall or a shadow
@@ -55,6 +57,10 @@ struct RegionOptions {
   double relief_disparity = 1.5;
   double relief_fit = 1.0;
   double min_relief = 0.15;
+  // The chosen region joined with the colour regions that meet it at its depth (a lid and its body)
+  // is chosen instead when its score reaches join_score of the region's.
+  bool join = true;
+  double join_score = 0.8;
 };
 
 // How a region stands off the surface around it in depth (region_relief).
