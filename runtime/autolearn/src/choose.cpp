@@ -91,6 +91,25 @@ double scored(const std::vector<View>& views, const saliency::Winner& winner, co
   return score;
 }
 
+// The region chosen may be a part of its object (a lit lid, one face): joined with the regions that
+// meet it at its depth, it is chosen instead unless its eyes or views agree much less.
+void join_choice(const std::vector<View>& views, const saliency::Winner& winner, cv::Point fixation,
+                 const RegionOptions& ro, Choice& choice, double& best_score,
+                 std::vector<std::string>& tried) {
+  const View& view = views.front();
+  RegionCandidate j = region_candidate(view.left, view.right, fixation, choice.method + "+join", ro);
+  const bool grown = cv::countNonZero(j.left) > cv::countNonZero(choice.left) * 21 / 20;
+  if (!grown || !j.usable() || j.eye_agreement < ro.min_eye_agreement) return;
+  std::vector<RegionCandidate> in_views;
+  const double score = scored(views, winner, j, ro, in_views, tried);
+  if (score < ro.join_score * best_score) return;
+  best_score = score;
+  choice.method = j.method;
+  choice.left = j.left;
+  choice.shift = j.shift;
+  choice.in_views = std::move(in_views);
+}
+
 }  // namespace
 
 Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv::Point fixation,
@@ -144,23 +163,7 @@ Choice choose(const std::vector<View>& views, const saliency::Winner& winner, cv
       choice.in_views = std::move(in_views);
     }
   }
-  if (!choice.method.empty() && ro.join) {
-    // The region chosen may be a part of its object (a lit lid, one face): joined with the regions
-    // that meet it at its depth, it is chosen instead unless its eyes or views agree much less.
-    RegionCandidate j = region_candidate(view.left, view.right, fixation, choice.method + "+join", ro);
-    const bool grown = cv::countNonZero(j.left) > cv::countNonZero(choice.left) * 21 / 20;
-    if (grown && j.usable() && j.eye_agreement >= ro.min_eye_agreement) {
-      std::vector<RegionCandidate> in_views;
-      const double score = scored(views, winner, j, ro, in_views, tried);
-      if (score >= ro.join_score * best_score) {
-        best_score = score;
-        choice.method = j.method;
-        choice.left = j.left;
-        choice.shift = j.shift;
-        choice.in_views = std::move(in_views);
-      }
-    }
-  }
+  if (!choice.method.empty() && ro.join) join_choice(views, winner, fixation, ro, choice, best_score, tried);
   if (auto skipped = on_a_surface(candidates)) return *skipped;
   if (options.segmentation == "auto" && features.ok) {
     // A dense region that covers little of the feature cluster's hull is a fragment of a textured
