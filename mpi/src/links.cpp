@@ -23,35 +23,36 @@ void say_goodbye(const std::vector<Link>& links) {
 
 namespace {
 
+// Binds `fd` to the wildcard address `any` on a port the kernel chooses and listens; the port, or
+// 0 (and fd closed) on failure.
+int bind_and_listen(int fd, sockaddr_storage any, socklen_t length) {
+  auto* address = reinterpret_cast<sockaddr*>(&any);
+  if (::bind(fd, address, length) == 0 && ::listen(fd, SOMAXCONN) == 0 &&
+      ::getsockname(fd, address, &length) == 0)
+    return ntohs(any.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&any)->sin6_port
+                                           : reinterpret_cast<sockaddr_in*>(&any)->sin_port);
+  ::close(fd);
+  return 0;
+}
+
 // IPv6 with IPv4 peers mapped when the kernel has IPv6, else IPv4.
 int listen_anywhere(int& port) {
   if (const int fd = ::socket(AF_INET6, SOCK_STREAM | SOCK_CLOEXEC, 0); fd >= 0) {
     const int off = 0;
     ::setsockopt(fd, IPPROTO_IPV6, IPV6_V6ONLY, &off, sizeof off);
-    sockaddr_in6 any{};
-    any.sin6_family = AF_INET6;
-    any.sin6_addr = in6addr_any;
-    socklen_t length = sizeof any;
-    if (::bind(fd, reinterpret_cast<sockaddr*>(&any), sizeof any) == 0 && ::listen(fd, SOMAXCONN) == 0 &&
-        ::getsockname(fd, reinterpret_cast<sockaddr*>(&any), &length) == 0) {
-      port = ntohs(any.sin6_port);
-      return fd;
-    }
-    ::close(fd);
+    sockaddr_storage any{};
+    auto& v6 = reinterpret_cast<sockaddr_in6&>(any);
+    v6.sin6_family = AF_INET6;
+    v6.sin6_addr = in6addr_any;
+    if ((port = bind_and_listen(fd, any, sizeof v6)) != 0) return fd;
   }
   const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return -1;
-  sockaddr_in any{};
-  any.sin_family = AF_INET;
-  any.sin_addr.s_addr = htonl(INADDR_ANY);
-  socklen_t length = sizeof any;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&any), sizeof any) != 0 || ::listen(fd, SOMAXCONN) != 0 ||
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&any), &length) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  port = ntohs(any.sin_port);
-  return fd;
+  sockaddr_storage any{};
+  auto& v4 = reinterpret_cast<sockaddr_in&>(any);
+  v4.sin_family = AF_INET;
+  v4.sin_addr.s_addr = htonl(INADDR_ANY);
+  return (port = bind_and_listen(fd, any, sizeof v4)) != 0 ? fd : -1;
 }
 
 // Connects to host:port within `timeout_ms` (a host that drops the packets must not hang the

@@ -157,13 +157,18 @@ Killed run_and_kill(const TempDir& dir, int ranks, const std::string& which) {
   return {status, icv_test::slurp(errors)};
 }
 
-TEST_F(Mpi, AKilledRankEndsTheJobNonZeroWithOneLineAndNoOutput) {
-  const Killed k = run_and_kill(dir, 2, "-n");
+// The job failed, wrote no output, and one line (mpirun -q adds nothing of its own) names `rank`.
+void expect_told_once(const Killed& k, const TempDir& dir, int rank) {
   EXPECT_NE(k.status, 0);
   EXPECT_FALSE(fs::exists(dir / "out.json"));
-  // Rank 0 says which rank died, in one line (mpirun -q adds nothing of its own).
   EXPECT_EQ(icv_test::count_lines(k.said), 1) << k.said;
-  EXPECT_NE(k.said.find("cgpip-evolve: rank 1 (pid "), std::string::npos) << k.said;
+  EXPECT_NE(k.said.find("cgpip-evolve: rank " + std::to_string(rank) + " (pid "), std::string::npos)
+      << k.said;
+}
+
+TEST_F(Mpi, AKilledRankEndsTheJobNonZeroWithOneLineAndNoOutput) {
+  const Killed k = run_and_kill(dir, 2, "-n");
+  expect_told_once(k, dir, 1);  // by rank 0
   EXPECT_NE(k.said.find("died during the run"), std::string::npos) << k.said;
   // The last checkpoint stays usable.
   EXPECT_EQ(nlohmann::json::parse(icv_test::slurp(dir / "ck.json"))["format"], "cgpip-checkpoint");
@@ -172,10 +177,7 @@ TEST_F(Mpi, AKilledRankEndsTheJobNonZeroWithOneLineAndNoOutput) {
 // Rank 0's death is told by rank 1, through its liveness link to rank 0.
 TEST_F(Mpi, AKilledRankZeroIsToldByRankOne) {
   const Killed k = run_and_kill(dir, 3, "-o");
-  EXPECT_NE(k.status, 0);
-  EXPECT_FALSE(fs::exists(dir / "out.json"));
-  EXPECT_EQ(icv_test::count_lines(k.said), 1) << k.said;
-  EXPECT_NE(k.said.find("cgpip-evolve: rank 0 (pid "), std::string::npos) << k.said;
+  expect_told_once(k, dir, 0);
 }
 
 TEST_F(Mpi, CtrlCOnMpirunWritesTheBestGenomeSoFar) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <string_view>
 #include <utility>
 
 #include "icv/base/error.hpp"
@@ -31,6 +32,16 @@ cv::Mat1b region_training_mask(const cv::Mat1b& object, int band) {
 }
 
 namespace {
+
+cv::Mat1b disk_of(int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}); }
+
+// The flood tolerance a colour method is named with ("colour-10", "grabcut-colour-10"); none for
+// the others.
+std::optional<double> tolerance_of(std::string_view method) {
+  for (const std::string_view prefix : {"colour-", "grabcut-colour-"})
+    if (method.starts_with(prefix)) return std::stod(std::string(method.substr(prefix.size())));
+  return std::nullopt;
+}
 
 // One eye at the working scale.
 struct Eye {
@@ -257,8 +268,6 @@ std::string flat_reason(const cv::Mat1f& disparity, const cv::Mat1b& m, const Re
          percent(o.min_relief) + " needed): the table or the wall";
 }
 
-cv::Mat1b disk_of(int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}); }
-
 // The median of the known disparities under `m`; nullopt when fewer than 10 are known.
 std::optional<float> median_disparity(const cv::Mat1f& d, const cv::Mat1b& m) {
   std::vector<float> v;
@@ -280,8 +289,10 @@ cv::Mat1b joined(const Eye& eye, const cv::Mat1f& d, const cv::Mat1b& m, double 
   cv::dilate(m, ring, disk_of(5));
   ring.setTo(0, near_m);
   covered = near_m.clone();
-  cv::Mat1b out = m.clone();
-  const double max_px = o.max_area * static_cast<double>(m.total());
+  cv::Mat1b out = m.clone(), m_near;
+  cv::dilate(m, m_near, disk_of(6));
+  const double m_area = cv::countNonZero(m), max_px = o.max_area * static_cast<double>(m.total());
+  double out_area = m_area;
   for (int tries = 0; tries < 12; ++tries) {
     cv::Mat1b open_ring = ring.clone();
     open_ring.setTo(0, covered);
@@ -295,7 +306,7 @@ cv::Mat1b joined(const Eye& eye, const cv::Mat1f& d, const cv::Mat1b& m, double 
     if (f.empty()) continue;
     covered.setTo(255, f);
     const double area = cv::countNonZero(f);
-    if (area < o.min_area * static_cast<double>(m.total()) || area + cv::countNonZero(out) > max_px) continue;
+    if (area < o.min_area * static_cast<double>(m.total()) || area + out_area > max_px) continue;
     // Mostly the region itself (its colour floods back into it): no other surface.
     if (2 * cv::countNonZero(f & m) > area) continue;
     // A region joins only where its relief can be told and it stands off (a shadow beside the
@@ -303,8 +314,8 @@ cv::Mat1b joined(const Eye& eye, const cv::Mat1f& d, const cv::Mat1b& m, double 
     const Relief relief = region_relief(d, f, o);
     if (!background_reason(eye, f, o).empty() || !relief.decided || relief.nearer < o.min_relief) continue;
     // Where they meet: each one's pixels within 6 px of the other.
-    const cv::Mat1b& smaller = area < cv::countNonZero(m) ? f : m;
-    const cv::Mat1b& other = area < cv::countNonZero(m) ? m : f;
+    const cv::Mat1b& smaller = area < m_area ? f : m;
+    const cv::Mat1b& other = area < m_area ? m : f;
     cv::Mat1b inner, outline, other_near;
     cv::erode(smaller, inner, disk_of(1));
     cv::subtract(smaller, inner, outline);
@@ -312,8 +323,7 @@ cv::Mat1b joined(const Eye& eye, const cv::Mat1f& d, const cv::Mat1b& m, double 
     const double contact =
         cv::countNonZero(outline & other_near) / std::max(1.0, 1.0 * cv::countNonZero(outline));
     if (contact < 0.2) continue;
-    cv::Mat1b f_near, m_near;
-    cv::dilate(m, m_near, disk_of(6));
+    cv::Mat1b f_near;
     cv::dilate(f, f_near, disk_of(6));
     cv::Mat1b f_side, m_side;
     cv::bitwise_and(f, m_near, f_side);
@@ -321,36 +331,34 @@ cv::Mat1b joined(const Eye& eye, const cv::Mat1f& d, const cv::Mat1b& m, double 
     const auto df = median_disparity(d, f_side), dm = median_disparity(d, m_side);
     if (!df || !dm || std::abs(*df - *dm) > o.disparity_tolerance) continue;
     cv::bitwise_or(out, f, out);
+    out_area = cv::countNonZero(out);
   }
-  if (cv::countNonZero(out) == cv::countNonZero(m)) return m;
+  if (out_area == m_area) return m;
   cv::morphologyEx(out, out, cv::MORPH_CLOSE, disk_of(2));
   return out;
 }
 
 // A method's name without "+join", and whether it asks for the join.
 std::pair<std::string, bool> base_method(const std::string& method) {
-  const std::string suffix = "+join";
-  if (method.size() > suffix.size() &&
-      method.compare(method.size() - suffix.size(), suffix.size(), suffix) == 0)
-    return {method.substr(0, method.size() - suffix.size()), true};
-  return {method, false};
+  constexpr std::string_view suffix = "+join";
+  if (!std::string_view(method).ends_with(suffix)) return {method, false};
+  return {method.substr(0, method.size() - suffix.size()), true};
 }
 
 // The tolerance the join floods at: the method's own for colour methods, the middle one otherwise.
 double join_tolerance(const std::string& method, const RegionOptions& o) {
-  if (method.rfind("colour-", 0) == 0) return std::stod(method.substr(7));
-  if (method.rfind("grabcut-colour-", 0) == 0) return std::stod(method.substr(15));
+  if (const auto t = tolerance_of(method)) return *t;
   return o.colour_tolerances.empty() ? 10.0 : o.colour_tolerances[o.colour_tolerances.size() / 2];
 }
 
 // The method's mask in the left eye (seed: the left seed mask, or empty to make it).
 cv::Mat1b left_mask(Pair& p, cv::Point at, const std::string& method, const RegionOptions& o,
                     cv::Mat1b& seed) {
-  if (method.rfind("colour-", 0) == 0) return colour_region(p.left, at, std::stod(method.substr(7)));
+  if (method.rfind("colour-", 0) == 0) return colour_region(p.left, at, *tolerance_of(method));
   if (method == "grabcut-disparity") {
     seed = disparity_region(disparity_of(p, o), at, o.disparity_tolerance);
   } else if (method.rfind("grabcut-colour-", 0) == 0) {
-    seed = colour_region(p.left, at, std::stod(method.substr(15)));
+    seed = colour_region(p.left, at, *tolerance_of(method));
   } else {
     return {};
   }
@@ -383,7 +391,7 @@ RegionCandidate make(Pair& p, cv::Point fixation, const std::string& method, con
                        static_cast<int>(std::lround(static_cast<float>(at.y) + shift.y)));
     if (cv::Rect(0, 0, l.cols, l.rows).contains(ra)) {
       if (base.rfind("colour-", 0) == 0) {
-        r = colour_region(p.right, ra, std::stod(base.substr(7)));
+        r = colour_region(p.right, ra, *tolerance_of(base));
       } else {
         r = grabcut_region(p.right, shift_mask(seed, shift), ra);
       }
@@ -497,16 +505,13 @@ Relief region_relief(const cv::Mat1f& disparity, const cv::Mat1b& mask, const Re
   // SGBM's block (7 px) smears a surface's disparity ~3 px over its outline: the region's core is
   // its mask eroded by that, and the ring begins that far out; it is as wide as half the region's
   // equivalent radius (6..20 px), so that it holds the surface the region lies on or stands on.
-  const auto disk = [](int r) {
-    return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
-  };
   const int gap = 3;
   const int width = std::clamp(static_cast<int>(std::lround(0.5 * std::sqrt(area / CV_PI))), 6, 20);
   cv::Mat1b core, inner, outer;
-  cv::erode(mask, core, disk(gap));
+  cv::erode(mask, core, disk_of(gap));
   if (cv::countNonZero(core) < 20) core = mask.clone();
-  cv::dilate(mask, inner, disk(gap));
-  cv::dilate(mask, outer, disk(gap + width));
+  cv::dilate(mask, inner, disk_of(gap));
+  cv::dilate(mask, outer, disk_of(gap + width));
   cv::Mat1b ring;
   cv::subtract(outer, inner, ring);
   const std::vector<cv::Point3f> ring_pts = known_points(disparity, ring, 1);
