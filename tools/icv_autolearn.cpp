@@ -36,6 +36,7 @@ struct Flags {
   std::int64_t max_evals = 20000;
   double time_budget = 0.0;
   bool json = false, quiet = false;
+  std::string pooling = cgpip::to_string(icv::autolearn::Options{}.pooling), shape = "off";
 };
 
 void add_input_flags(CLI::App& app, Flags& f) {
@@ -75,6 +76,14 @@ void add_evolution_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option("--augment", o.augment.copies, "Photometrically augmented copies of each training image")
       ->check(CLI::Range(0, 64));
+  app.add_option("--pooling", f.pooling,
+                 "How the training images' counts become the fitness: pooled (one MCC over all pixels), mean "
+                 "(of the images' MCCs) or min (the worst image's), as cgpip-evolve --pooling")
+      ->capture_default_str();
+  app.add_option("--shape", f.shape,
+                 "off: every blob; auto: a detector keeps only its blobs of the object's size in the rough "
+                 "masks when that raises its training score (cgpip-evolve --shape)")
+      ->capture_default_str();
 }
 
 // How an object is found and segmented at a fixation, and which detectors are kept.
@@ -223,6 +232,8 @@ int run(const Flags& f) {
   options.evolve.max_evals = f.max_evals;
   options.evolve.time_budget = f.time_budget;
   options.evolve.threads = f.threads;
+  options.pooling = cgpip::pooling_from_string(f.pooling, "--pooling");
+  options.shape = cgpip::shape_mode_from_string(f.shape, "--shape");
   if (f.max_evals < 0 && f.time_budget <= 0)
     throw cgpip::InputError("--max-evals -1 needs a --time-budget (the evolution must stop)");
   std::optional<tbb::global_control> threads;

@@ -155,6 +155,8 @@ TEST(IcvAutolearn, BadInputIsOneLineAndExitStatus2WithNothingWritten) {
       {sim + " --out " + q(dir / "o") + " --objects 0", "--objects"},
       {sim + " --out " + q(dir / "o") + " --segmentation regions", "--segmentation"},
       {sim + " --out " + q(dir / "o") + " --max-overlap 1.5", "--max-overlap"},
+      {sim + " --out " + q(dir / "o") + " --pooling average", "--pooling"},
+      {sim + " --out " + q(dir / "o") + " --shape some", "--shape"},
       {"--left datadumper:" + q(dir / "nosuch") + " --right datadumper:" + q(dir / "sim/right") + " --out " +
            q(dir / "o"),
        "nosuch"},

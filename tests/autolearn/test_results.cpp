@@ -2,8 +2,12 @@
 // or not at all.
 #include <gtest/gtest.h>
 
+#include <cgpip/apply.hpp>
+#include <cgpip/functions.hpp>
+#include <cgpip/genome.hpp>
 #include <icv/autolearn/results.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "icv/base/files.hpp"
 #include "tool_runner.hpp"
@@ -74,6 +78,53 @@ TEST(AutolearnResults, AnEmptyFolderIsReplacedByTheResults) {
   fs::create_directory(out);
   al::write_results(out, one_failed_attempt(), one_view(), al::Options{}, {"l", "r", {0}});
   EXPECT_TRUE(fs::is_regular_file(out / "summary.json"));
+}
+
+// A detector with a shape step: its genome.json carries the step, and the filter read back from
+// it keeps only the blobs of the object's size, as the emitted code and icv-run do.
+TEST(AutolearnResults, ADetectorsShapeStepIsWrittenWithItsGenome) {
+  icv_test::TempDir dir;
+  // Two white squares on black: 10x10 (1% of the 160x100 image) and 40x40 (10%).
+  cv::Mat image(100, 160, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::rectangle(image, cv::Rect(10, 10, 10, 10), cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(image, cv::Rect(80, 30, 40, 40), cv::Scalar(255, 255, 255), cv::FILLED);
+  al::Report report = one_failed_attempt();
+  al::Attempt& a = report.attempts.front();
+  a.learned = true;
+  a.segmentation = "colour-10";
+  al::LearnedObject object;
+  object.attempt = a.index;
+  object.name = "object-01";
+  cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(10, 10, 10, 10)).setTo(255);
+  object.training = {{image, mask, "left"}, {image, mask, "right"}};
+  object.views = {0};
+  // node0 = MAX(grey, grey), the output: white is object.
+  object.genome.nodes = {{cgpip::function_index("MAX"), 0, 0, {}}};
+  object.genome.output = 0;
+  object.genome.threshold = 127.0f;
+  object.evaluation.mcc = 0.5;
+  object.evaluation.fitness = 0.5;
+  object.shape = cgpip::ShapeStep{0.002, 0.05};
+  object.shaped_mcc = 1.0;
+  report.objects.push_back(object);
+  al::View view;
+  view.left = image;
+  view.right = image.clone();
+  al::Options options;
+  options.max_side = 0;
+  const nlohmann::json summary = al::write_results(dir / "learned", report, {view}, options, {"l", "r", {0}});
+  EXPECT_EQ(summary["objects"][0]["shape"], true);
+  const nlohmann::json genome = icv::read_json_file(dir / "learned/object-01/genome.json");
+  const cgpip::LoadedGenome loaded = cgpip::genome_from_json(genome, "genome.json");
+  ASSERT_TRUE(loaded.shape.has_value());
+  EXPECT_EQ(*loaded.shape, *object.shape);
+  const cv::Mat found = cgpip::apply_filter(loaded, image);
+  EXPECT_EQ(cv::countNonZero(found), 100) << "the small square only";
+  EXPECT_EQ(cv::countNonZero(found(cv::Rect(10, 10, 10, 10))), 100);
+  // Without the step the same genome finds both squares.
+  object.shape.reset();
+  EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(object.filter(0), image)), 1700);
 }
 
 }  // namespace

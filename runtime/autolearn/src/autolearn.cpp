@@ -35,6 +35,17 @@ cv::Mat1b shift_mask(const cv::Mat1b& left_mask, float disparity) {
   return out;
 }
 
+cgpip::LoadedGenome LearnedObject::filter(int max_side) const {
+  cgpip::LoadedGenome f;
+  f.genome = genome;
+  f.max_side = max_side;
+  f.fitness = evaluation.fitness;
+  f.mcc = evaluation.mcc;
+  f.shape = shape;
+  f.shaped_mcc = shaped_mcc;
+  return f;
+}
+
 namespace {
 
 void check(const View& view, const Options& o) {
@@ -178,12 +189,20 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
   }
   cgpip::EvolveConfig evolve = options.evolve;
   evolve.seed = options.evolve.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
-  const cgpip::TrainingSet set = cgpip::make_training_set(scaled, options.augment, evolve.seed);
+  const cgpip::TrainingSet set =
+      cgpip::make_training_set(scaled, options.augment, evolve.seed, cgpip::HoldoutConfig{}, options.pooling);
   cgpip::Evolution evolution(set, evolve);
   object.stop = evolution.run({}, interrupt);
   object.genome = evolution.best();
   object.evaluation = evolution.best_evaluation();
   object.stats = evolution.stats();
+  if (options.shape == cgpip::ShapeMode::kAuto) {
+    cgpip::LoadedGenome filter = object.filter(options.max_side);
+    if (cgpip::choose_shape(filter, set)) {
+      object.shape = filter.shape;
+      object.shaped_mcc = filter.shaped_mcc;
+    }
+  }
 }
 
 }  // namespace

@@ -52,11 +52,7 @@ std::string learnt_already(const cv::Mat1b& object, const cv::Mat& image,
     // The earlier region may have been a part of the object (a lid, one face of a box) whose
     // detector finds the whole. Only its blobs that touch its rough mask count: a blob elsewhere
     // is another object it also fires on, not this one.
-    cgpip::LoadedGenome filter;
-    filter.genome = o.genome;
-    filter.max_side = max_side;
-    filter.mcc = o.evaluation.mcc;
-    const cv::Mat found = blobs_touching(cgpip::apply_filter(filter, image) > 0, rough);
+    const cv::Mat found = blobs_touching(cgpip::apply_filter(o.filter(max_side), image) > 0, rough);
     const double object_px = cv::countNonZero(object);
     if (const double share = object_px > 0 ? cv::countNonZero(object & found) / object_px : 0.0;
         share > max_overlap) {

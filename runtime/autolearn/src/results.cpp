@@ -69,7 +69,9 @@ Json genome_document(const LearnedObject& object, const Attempt& attempt, const 
   info.seed = options.evolve.seed;
   info.evaluations = object.stats.evaluations;
   info.extra = &extra;
-  return cgpip::genome_to_json(object.genome, info);
+  Json document = cgpip::genome_to_json(object.genome, info);
+  cgpip::add_shape_json(document, object.filter(options.max_side));
+  return document;
 }
 
 // One object's folder: training, genome, generated C++ and overlay on `left`.
@@ -95,6 +97,7 @@ Json object_json(const LearnedObject& object, const Attempt& attempt) {
           {"genome", object.name + "/genome.json"},
           {"cpp", object.name + "/" + class_name_of(object) + ".cpp"},
           {"training_mcc", object.evaluation.mcc},
+          {"shape", object.shape.has_value()},
           {"segmentation", attempt.segmentation},
           {"views", object.views},
           {"active_nodes", object.evaluation.active_nodes},

@@ -10,6 +10,7 @@
 // for a seed; the evolution's result does not depend on the thread count.
 #pragma once
 
+#include <cgpip/committee.hpp>
 #include <cgpip/dataset.hpp>
 #include <cgpip/evaluate.hpp>
 #include <cgpip/evolve.hpp>
@@ -39,6 +40,13 @@ struct Options {
   cgpip::EvolveConfig evolve;  // the budget (max_evals / time_budget) is per object
   cgpip::AugmentConfig augment;
   int max_side = 320;  // the working scale of the evolution
+  // How the training images' counts become the fitness, and whether a detector may keep only its
+  // blobs of the object's size (cgpip-evolve's --pooling and --shape). Not cgpip-evolve's defaults
+  // (mean, auto): on the random-scene benchmark the mean of the images' MCCs lost 2 of 15 good
+  // detectors, and the shape step was chosen for 1 of 29 (docs/benchmarks.md, "cgpip-evolve's
+  // search in autolearn").
+  cgpip::Pooling pooling = cgpip::Pooling::kPooled;
+  cgpip::ShapeMode shape = cgpip::ShapeMode::kOff;
   // A detector whose training MCC stays under this is not kept: the rough mask was not an object
   // the function set can separate (a shadow, a patch of table), and a weak detector is worse than none.
   double min_training_mcc = 0.7;
@@ -83,9 +91,13 @@ struct LearnedObject {  // also kept in Report::rejected when its training MCC i
   std::vector<cgpip::LabelledImage> training;  // left and right of each view used, at their own size
   std::vector<int> views;                      // the views they came from
   cgpip::Genome genome;
-  cgpip::Evaluation evaluation;  // on the training set (don't-care pixels left out)
+  cgpip::Evaluation evaluation;           // on the training set (don't-care pixels left out)
+  std::optional<cgpip::ShapeStep> shape;  // the blobs kept after the threshold (none: every blob)
+  double shaped_mcc = 0.0;                // the training MCC with the shape step
   cgpip::EvolveStats stats;
   cgpip::StopReason stop = cgpip::StopReason::kMaxEvals;
+  // The detector as the tools read it: the genome at max_side with its shape step.
+  cgpip::LoadedGenome filter(int max_side) const;
 };
 
 struct Report {
