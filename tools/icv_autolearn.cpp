@@ -80,6 +80,12 @@ void add_evolution_flags(CLI::App& app, Flags& f) {
                  "How the training images' counts become the fitness: pooled (one MCC over all pixels), mean "
                  "(of the images' MCCs) or min (the worst image's), as cgpip-evolve --pooling")
       ->capture_default_str();
+  app.add_option("--committee", o.committee,
+                 "Members of each detector's committee, sharing its budget (1: one genome; cgpip-evolve "
+                 "--committee)")
+      ->capture_default_str();
+  app.add_option("--votes", o.votes, "Votes a pixel needs in a committee (0: more than half the members)")
+      ->capture_default_str();
   app.add_option("--shape", f.shape,
                  "off: every blob; auto: a detector keeps only its blobs of the object's size in the rough "
                  "masks when that raises its training score (cgpip-evolve --shape)")
@@ -234,6 +240,7 @@ int run(const Flags& f) {
   options.evolve.threads = f.threads;
   options.pooling = cgpip::pooling_from_string(f.pooling, "--pooling");
   options.shape = cgpip::shape_mode_from_string(f.shape, "--shape");
+  cgpip::validate(cgpip::CommitteeConfig{.members = options.committee, .votes = options.votes});
   if (f.max_evals < 0 && f.time_budget <= 0)
     throw cgpip::InputError("--max-evals -1 needs a --time-budget (the evolution must stop)");
   std::optional<tbb::global_control> threads;

@@ -127,4 +127,46 @@ TEST(AutolearnResults, ADetectorsShapeStepIsWrittenWithItsGenome) {
   EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(object.filter(0), image)), 1700);
 }
 
+// A committee's further members and its votes are written with its genome too.
+TEST(AutolearnResults, ADetectorsCommitteeIsWrittenWithItsGenome) {
+  icv_test::TempDir dir;
+  cv::Mat image(100, 160, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::rectangle(image, cv::Rect(80, 30, 40, 40), cv::Scalar(255, 255, 255), cv::FILLED);
+  al::Report report = one_failed_attempt();
+  report.attempts.front().learned = true;
+  al::LearnedObject object;
+  object.attempt = report.attempts.front().index;
+  object.name = "object-01";
+  object.training = {{image, cv::Mat(image.size(), CV_8UC1, cv::Scalar(0)), "left"}};
+  object.views = {0};
+  // Member 1 finds the white square, member 2 everything, member 3 nothing.
+  const auto grey_above = [](float threshold) {
+    cgpip::Genome g;
+    g.nodes = {{cgpip::function_index("MAX"), 0, 0, {}}};
+    g.output = 0;
+    g.threshold = threshold;
+    return g;
+  };
+  object.genome = grey_above(127.0f);
+  object.evaluation.mcc = 0.9;
+  // An inverted member (negative MCC) marks grey <= 255: every pixel.
+  object.committee = {{grey_above(255.0f), -0.1}, {grey_above(255.0f), 0.1}};
+  object.votes = 2;
+  report.objects.push_back(object);
+  al::View view;
+  view.left = image;
+  view.right = image.clone();
+  al::Options options;
+  options.max_side = 0;
+  const nlohmann::json summary = al::write_results(dir / "learned", report, {view}, options, {"l", "r", {0}});
+  EXPECT_EQ(summary["objects"][0]["members"], 3);
+  cgpip::LoadedGenome loaded =
+      cgpip::genome_from_json(icv::read_json_file(dir / "learned/object-01/genome.json"), "genome.json");
+  ASSERT_EQ(loaded.members(), 3);
+  EXPECT_EQ(loaded.votes, 2);
+  EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(loaded, image)), 1600) << "two of three: the square";
+  loaded.votes = 1;
+  EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(loaded, image)), 16000) << "one of three: everything";
+}
+
 }  // namespace

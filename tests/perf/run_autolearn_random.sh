@@ -5,7 +5,8 @@
 # rough mask lies on (autolearn-quality). Prints a row per scene and the totals (docs/benchmarks.md).
 # usage: tests/perf/run_autolearn_random.sh BUILD_DIR OUT_DIR [FIRST_SEED [COUNT]]   (200, 20)
 # JOBS (2) scenes run at once, one evolution thread each (the result does not depend on it);
-# AUTOLEARN_ARGS adds flags to icv-autolearn (e.g. --segmentation features).
+# AUTOLEARN_ARGS adds flags to icv-autolearn (e.g. --segmentation features); WITH_POSE=1 gives it the
+# simulated head and torso encoders and the cameras' calibration, as on the robot.
 set -euo pipefail
 build=$1
 out=$2
@@ -14,15 +15,19 @@ count=${4:-20}
 bin=$(cd "$build/bin" && pwd)
 mkdir -p "$out"
 export bin out
-export AUTOLEARN_ARGS=${AUTOLEARN_ARGS:-}
+export AUTOLEARN_ARGS=${AUTOLEARN_ARGS:-} WITH_POSE=${WITH_POSE:-0}
 one() {
   s=$1
   d="$out/seed-$s"
   rm -rf "$d" && mkdir -p "$d"
   "$bin/icv-sim" --objects 5 --frames 30 --seed "$s" --image-size 640x480 --threads 1 --out "$d/sim" --quiet >"$d/sim.log"
+  pose=()
+  if [ "$WITH_POSE" = 1 ]; then
+    pose=(--encoders "datadumper:$d/sim/head,datadumper:$d/sim/torso" --calibration "$d/sim/icubEyes.ini")
+  fi
   # shellcheck disable=SC2086
   "$bin/icv-autolearn" --left "datadumper:$d/sim/left" --right "datadumper:$d/sim/right" --frames 0,10 \
-    --objects 3 --max-evals 8000 --seed 1 --threads 1 --out "$d/learned" --quiet $AUTOLEARN_ARGS
+    --objects 3 --max-evals 8000 --seed 1 --threads 1 --out "$d/learned" --quiet "${pose[@]}" $AUTOLEARN_ARGS
   "$bin/autolearn-quality" --sim "$d/sim" --learned "$d/learned" --first 0 --last 29 --json >"$d/scores.json"
 }
 export -f one

@@ -41,6 +41,9 @@ cgpip::LoadedGenome LearnedObject::filter(int max_side) const {
   f.max_side = max_side;
   f.fitness = evaluation.fitness;
   f.mcc = evaluation.mcc;
+  f.committee = committee;
+  f.votes = votes;
+  f.committee_mcc = committee_mcc;
   f.shape = shape;
   f.shaped_mcc = shaped_mcc;
   return f;
@@ -68,6 +71,7 @@ void check(const View& view, const Options& o) {
     throw icv::SettingError({icv::Setting{"min_training_mcc"}, ": within 0..1"});
   if (!(o.max_overlap >= 0 && o.max_overlap <= 1))
     throw icv::SettingError({icv::Setting{"max_overlap"}, ": within 0..1"});
+  cgpip::validate(cgpip::CommitteeConfig{.members = o.committee, .votes = o.votes});
   if (o.segmentation != "auto" && o.segmentation != "features" && o.segmentation != "dense")
     throw icv::SettingError(
         {icv::Setting{"segmentation"}, ": auto, features or dense, not '" + o.segmentation + "'"});
@@ -191,18 +195,19 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
   evolve.seed = options.evolve.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
   const cgpip::TrainingSet set =
       cgpip::make_training_set(scaled, options.augment, evolve.seed, cgpip::HoldoutConfig{}, options.pooling);
-  cgpip::Evolution evolution(set, evolve);
+  // A one-member committee is the plain evolution (the first member has the run's seed).
+  cgpip::CommitteeEvolution evolution(
+      set, evolve, {.members = options.committee, .votes = options.votes, .shape = options.shape});
   object.stop = evolution.run({}, interrupt);
-  object.genome = evolution.best();
-  object.evaluation = evolution.best_evaluation();
+  const cgpip::LoadedGenome result = evolution.result(options.max_side);
+  object.genome = result.genome;
+  object.evaluation = evolution.first().best_evaluation();
+  object.committee = result.committee;
+  object.votes = result.votes;
+  object.committee_mcc = result.committee_mcc;
+  object.shape = result.shape;
+  object.shaped_mcc = result.shaped_mcc;
   object.stats = evolution.stats();
-  if (options.shape == cgpip::ShapeMode::kAuto) {
-    cgpip::LoadedGenome filter = object.filter(options.max_side);
-    if (cgpip::choose_shape(filter, set)) {
-      object.shape = filter.shape;
-      object.shaped_mcc = filter.shaped_mcc;
-    }
-  }
 }
 
 }  // namespace
@@ -285,8 +290,9 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
         ", object " + std::to_string(a.segment.object.width) + "x" + std::to_string(a.segment.object.height) +
         " px, learning " + object.name);
     evolve_detector(object, options, a.index, interrupt);
-    const std::string mcc = cv::format("%.3f", std::abs(object.evaluation.mcc));
-    if (std::abs(object.evaluation.mcc) < options.min_training_mcc) {
+    const double training_mcc = std::abs(object.filter(options.max_side).training_mcc());
+    const std::string mcc = cv::format("%.3f", training_mcc);
+    if (training_mcc < options.min_training_mcc) {
       a.reason = "the evolved detector separates the rough mask with MCC " + mcc + " only (" +
                  cv::format("%.2f", options.min_training_mcc) + " needed)";
       say("fixation " + std::to_string(a.index) + ": " + a.reason + ", not kept");

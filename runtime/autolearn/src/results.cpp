@@ -70,7 +70,9 @@ Json genome_document(const LearnedObject& object, const Attempt& attempt, const 
   info.evaluations = object.stats.evaluations;
   info.extra = &extra;
   Json document = cgpip::genome_to_json(object.genome, info);
-  cgpip::add_shape_json(document, object.filter(options.max_side));
+  const cgpip::LoadedGenome filter = object.filter(options.max_side);
+  cgpip::add_committee_json(document, filter);
+  cgpip::add_shape_json(document, filter);
   return document;
 }
 
@@ -97,6 +99,7 @@ Json object_json(const LearnedObject& object, const Attempt& attempt) {
           {"genome", object.name + "/genome.json"},
           {"cpp", object.name + "/" + class_name_of(object) + ".cpp"},
           {"training_mcc", object.evaluation.mcc},
+          {"members", 1 + object.committee.size()},
           {"shape", object.shape.has_value()},
           {"segmentation", attempt.segmentation},
           {"views", object.views},

@@ -47,6 +47,13 @@ struct Options {
   // search in autolearn").
   cgpip::Pooling pooling = cgpip::Pooling::kPooled;
   cgpip::ShapeMode shape = cgpip::ShapeMode::kOff;
+  // Members of each detector's committee (1: one genome) and the votes a pixel needs (0: a
+  // majority), sharing the per-object budget (cgpip-evolve --committee, --votes). One by default:
+  // five members gave more good detectors on random scenes, but each member gets a fifth of the
+  // budget, too little for the scripted scene's printed tea box (docs/benchmarks.md, "A committee
+  // for each detector").
+  int committee = 1;
+  int votes = 0;
   // A detector whose training MCC stays under this is not kept: the rough mask was not an object
   // the function set can separate (a shadow, a patch of table), and a weak detector is worse than none.
   double min_training_mcc = 0.7;
@@ -91,12 +98,15 @@ struct LearnedObject {  // also kept in Report::rejected when its training MCC i
   std::vector<cgpip::LabelledImage> training;  // left and right of each view used, at their own size
   std::vector<int> views;                      // the views they came from
   cgpip::Genome genome;
-  cgpip::Evaluation evaluation;           // on the training set (don't-care pixels left out)
+  cgpip::Evaluation evaluation;                   // on the training set (don't-care pixels left out)
+  std::vector<cgpip::CommitteeMember> committee;  // the further members (none: one genome)
+  int votes = 1;
+  double committee_mcc = 0.0;             // the committee's training MCC
   std::optional<cgpip::ShapeStep> shape;  // the blobs kept after the threshold (none: every blob)
   double shaped_mcc = 0.0;                // the training MCC with the shape step
   cgpip::EvolveStats stats;
   cgpip::StopReason stop = cgpip::StopReason::kMaxEvals;
-  // The detector as the tools read it: the genome at max_side with its shape step.
+  // The detector as the tools read it: the genome (or committee) at max_side with its shape step.
   cgpip::LoadedGenome filter(int max_side) const;
 };
 
