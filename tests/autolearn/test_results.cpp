@@ -80,6 +80,16 @@ TEST(AutolearnResults, AnEmptyFolderIsReplacedByTheResults) {
   EXPECT_TRUE(fs::is_regular_file(out / "summary.json"));
 }
 
+// The report's results for a still view of `image` (both eyes), its detectors at the image's size.
+nlohmann::json write_at_native_size(const fs::path& out, const al::Report& report, const cv::Mat& image) {
+  al::View view;
+  view.left = image;
+  view.right = image.clone();
+  al::Options options;
+  options.max_side = 0;
+  return al::write_results(out, report, {view}, options, {"l", "r", {0}});
+}
+
 // A detector with a shape step: its genome.json carries the step, and the filter read back from
 // it keeps only the blobs of the object's size, as the emitted code and icv-run do.
 TEST(AutolearnResults, ADetectorsShapeStepIsWrittenWithItsGenome) {
@@ -108,12 +118,7 @@ TEST(AutolearnResults, ADetectorsShapeStepIsWrittenWithItsGenome) {
   object.shape = cgpip::ShapeStep{0.002, 0.05};
   object.shaped_mcc = 1.0;
   report.objects.push_back(object);
-  al::View view;
-  view.left = image;
-  view.right = image.clone();
-  al::Options options;
-  options.max_side = 0;
-  const nlohmann::json summary = al::write_results(dir / "learned", report, {view}, options, {"l", "r", {0}});
+  const nlohmann::json summary = write_at_native_size(dir / "learned", report, image);
   EXPECT_EQ(summary["objects"][0]["shape"], true);
   const nlohmann::json genome = icv::read_json_file(dir / "learned/object-01/genome.json");
   const cgpip::LoadedGenome loaded = cgpip::genome_from_json(genome, "genome.json");
@@ -153,12 +158,7 @@ TEST(AutolearnResults, ADetectorsCommitteeIsWrittenWithItsGenome) {
   object.committee = {{grey_above(255.0f), -0.1}, {grey_above(255.0f), 0.1}};
   object.votes = 2;
   report.objects.push_back(object);
-  al::View view;
-  view.left = image;
-  view.right = image.clone();
-  al::Options options;
-  options.max_side = 0;
-  const nlohmann::json summary = al::write_results(dir / "learned", report, {view}, options, {"l", "r", {0}});
+  const nlohmann::json summary = write_at_native_size(dir / "learned", report, image);
   EXPECT_EQ(summary["objects"][0]["members"], 3);
   cgpip::LoadedGenome loaded =
       cgpip::genome_from_json(icv::read_json_file(dir / "learned/object-01/genome.json"), "genome.json");
