@@ -36,7 +36,8 @@ struct Flags {
   std::int64_t max_evals = 20000;
   double time_budget = 0.0;
   bool json = false, quiet = false;
-  std::string pooling = cgpip::to_string(icv::autolearn::Options{}.pooling), shape = "off";
+  std::string pooling = cgpip::to_string(icv::autolearn::Options{}.pooling),
+              shape = cgpip::to_string(icv::autolearn::Options{}.shape);
 };
 
 void add_input_flags(CLI::App& app, Flags& f) {

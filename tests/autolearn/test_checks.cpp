@@ -60,8 +60,10 @@ icv::autolearn::LearnedObject learn(const cv::Mat1b& mask, const cv::Mat1b& roug
   const cgpip::TrainingSet set = cgpip::make_training_set(scaled, {}, config.seed);  // outlives the run
   cgpip::Evolution evolution(set, config);
   evolution.run({}, nullptr);
-  o.genome = evolution.best();
   o.evaluation = evolution.best_evaluation();
+  o.detector.genome = evolution.best();
+  o.detector.mcc = o.evaluation.mcc;
+  o.detector.max_side = kMaxSide;
   return o;
 }
 
@@ -78,11 +80,11 @@ TEST(AutolearnChecks, ARegionInsideAnObjectLearntAlreadyIsThatObjectAgain) {
   ASSERT_GT(cv::countNonZero(other), 1000);
   // First a part of the ball was learnt (its top half), now the whole ball is fixated.
   const std::vector<icv::autolearn::LearnedObject> learnt{learn(top_half(ball), top_half(ball))};
-  const std::string again = icv::autolearn::learnt_already(ball, scene().frame(0), learnt, kMaxSide, 0.5);
+  const std::string again = icv::autolearn::learnt_already(ball, scene().frame(0), learnt, 0.5);
   EXPECT_NE(again.find("object-01's rough mask: learnt already"), std::string::npos) << again;
   // Another object is new; and 1 turns the check off.
-  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, kMaxSide, 0.5), "");
-  EXPECT_EQ(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, kMaxSide, 1.0), "");
+  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, 0.5), "");
+  EXPECT_EQ(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, 1.0), "");
 }
 
 TEST(AutolearnChecks, WhatAnEarlierDetectorFindsAroundItsRoughMaskCountsAsThatObject) {
@@ -93,9 +95,9 @@ TEST(AutolearnChecks, WhatAnEarlierDetectorFindsAroundItsRoughMaskCountsAsThatOb
   ASSERT_GT(std::abs(learnt[0].evaluation.mcc), 0.7) << "a detector of the ball";
   cv::Mat1b bottom;
   cv::subtract(ball, top_half(ball), bottom);
-  const std::string again = icv::autolearn::learnt_already(bottom, scene().frame(0), learnt, kMaxSide, 0.5);
+  const std::string again = icv::autolearn::learnt_already(bottom, scene().frame(0), learnt, 0.5);
   EXPECT_NE(again.find("what object-01's detector finds: learnt already"), std::string::npos) << again;
-  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, kMaxSide, 0.5), "");
+  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, 0.5), "");
 }
 
 TEST(AutolearnChecks, AnotherObjectAnEarlierDetectorAlsoFiresOnIsNew) {
@@ -106,8 +108,8 @@ TEST(AutolearnChecks, AnotherObjectAnEarlierDetectorAlsoFiresOnIsNew) {
   cv::bitwise_or(ball, other, both);
   const std::vector<icv::autolearn::LearnedObject> learnt{learn(both, ball)};
   ASSERT_GT(std::abs(learnt[0].evaluation.mcc), 0.7) << "a detector of both balls";
-  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, kMaxSide, 0.5), "");
-  EXPECT_NE(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, kMaxSide, 0.5), "");
+  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, 0.5), "");
+  EXPECT_NE(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, 0.5), "");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cgpip/apply.hpp>
 #include <cgpip/functions.hpp>
 #include <cgpip/genome.hpp>
+#include <cmath>
 #include <icv/autolearn/results.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -90,6 +91,19 @@ nlohmann::json write_at_native_size(const fs::path& out, const al::Report& repor
   return al::write_results(out, report, {view}, options, {"l", "r", {0}});
 }
 
+// One node, MAX(grey, grey), thresholded: the pixels whose grey is above `threshold` (inverted:
+// at most it), at the image's own size.
+cgpip::LoadedGenome grey_above(float threshold, double mcc) {
+  cgpip::LoadedGenome g;
+  g.genome.nodes = {{cgpip::function_index("MAX"), 0, 0, {}}};
+  g.genome.output = 0;
+  g.genome.threshold = threshold;
+  g.mcc = mcc;
+  g.fitness = 1.0 - std::abs(mcc);
+  g.max_side = 0;
+  return g;
+}
+
 // A detector with a shape step: its genome.json carries the step, and the filter read back from
 // it keeps only the blobs of the object's size, as the emitted code and icv-run do.
 TEST(AutolearnResults, ADetectorsShapeStepIsWrittenWithItsGenome) {
@@ -109,27 +123,25 @@ TEST(AutolearnResults, ADetectorsShapeStepIsWrittenWithItsGenome) {
   mask(cv::Rect(10, 10, 10, 10)).setTo(255);
   object.training = {{image, mask, "left"}, {image, mask, "right"}};
   object.views = {0};
-  // node0 = MAX(grey, grey), the output: white is object.
-  object.genome.nodes = {{cgpip::function_index("MAX"), 0, 0, {}}};
-  object.genome.output = 0;
-  object.genome.threshold = 127.0f;
+  // White is object.
+  object.detector = grey_above(127.0f, 0.5);
   object.evaluation.mcc = 0.5;
   object.evaluation.fitness = 0.5;
-  object.shape = cgpip::ShapeStep{0.002, 0.05};
-  object.shaped_mcc = 1.0;
+  object.detector.shape = cgpip::ShapeStep{0.002, 0.05};
+  object.detector.shaped_mcc = 1.0;
   report.objects.push_back(object);
   const nlohmann::json summary = write_at_native_size(dir / "learned", report, image);
   EXPECT_EQ(summary["objects"][0]["shape"], true);
   const nlohmann::json genome = icv::read_json_file(dir / "learned/object-01/genome.json");
   const cgpip::LoadedGenome loaded = cgpip::genome_from_json(genome, "genome.json");
   ASSERT_TRUE(loaded.shape.has_value());
-  EXPECT_EQ(*loaded.shape, *object.shape);
+  EXPECT_EQ(*loaded.shape, *object.detector.shape);
   const cv::Mat found = cgpip::apply_filter(loaded, image);
   EXPECT_EQ(cv::countNonZero(found), 100) << "the small square only";
   EXPECT_EQ(cv::countNonZero(found(cv::Rect(10, 10, 10, 10))), 100);
   // Without the step the same genome finds both squares.
-  object.shape.reset();
-  EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(object.filter(0), image)), 1700);
+  object.detector.shape.reset();
+  EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(object.detector, image)), 1700);
 }
 
 // A committee's further members and its votes are written with its genome too.
@@ -145,18 +157,12 @@ TEST(AutolearnResults, ADetectorsCommitteeIsWrittenWithItsGenome) {
   object.training = {{image, cv::Mat(image.size(), CV_8UC1, cv::Scalar(0)), "left"}};
   object.views = {0};
   // Member 1 finds the white square, member 2 everything, member 3 nothing.
-  const auto grey_above = [](float threshold) {
-    cgpip::Genome g;
-    g.nodes = {{cgpip::function_index("MAX"), 0, 0, {}}};
-    g.output = 0;
-    g.threshold = threshold;
-    return g;
-  };
-  object.genome = grey_above(127.0f);
+  object.detector = grey_above(127.0f, 0.9);
   object.evaluation.mcc = 0.9;
   // An inverted member (negative MCC) marks grey <= 255: every pixel.
-  object.committee = {{grey_above(255.0f), -0.1}, {grey_above(255.0f), 0.1}};
-  object.votes = 2;
+  object.detector.committee = {{grey_above(255.0f, -0.1).genome, -0.1},
+                               {grey_above(255.0f, 0.1).genome, 0.1}};
+  object.detector.votes = 2;
   report.objects.push_back(object);
   const nlohmann::json summary = write_at_native_size(dir / "learned", report, image);
   EXPECT_EQ(summary["objects"][0]["members"], 3);

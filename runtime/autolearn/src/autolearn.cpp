@@ -35,20 +35,6 @@ cv::Mat1b shift_mask(const cv::Mat1b& left_mask, float disparity) {
   return out;
 }
 
-cgpip::LoadedGenome LearnedObject::filter(int max_side) const {
-  cgpip::LoadedGenome f;
-  f.genome = genome;
-  f.max_side = max_side;
-  f.fitness = evaluation.fitness;
-  f.mcc = evaluation.mcc;
-  f.committee = committee;
-  f.votes = votes;
-  f.committee_mcc = committee_mcc;
-  f.shape = shape;
-  f.shaped_mcc = shaped_mcc;
-  return f;
-}
-
 namespace {
 
 void check(const View& view, const Options& o) {
@@ -199,14 +185,8 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
   cgpip::CommitteeEvolution evolution(
       set, evolve, {.members = options.committee, .votes = options.votes, .shape = options.shape});
   object.stop = evolution.run({}, interrupt);
-  const cgpip::LoadedGenome result = evolution.result(options.max_side);
-  object.genome = result.genome;
+  object.detector = evolution.result(options.max_side);
   object.evaluation = evolution.first().best_evaluation();
-  object.committee = result.committee;
-  object.votes = result.votes;
-  object.committee_mcc = result.committee_mcc;
-  object.shape = result.shape;
-  object.shaped_mcc = result.shaped_mcc;
   object.stats = evolution.stats();
 }
 
@@ -270,10 +250,9 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     cv::Mat1b core;
     cv::compare(a.segment.training_mask, 255, core, cv::CMP_EQ);
     // Off (1) by default: no earlier detector is run then.
-    const std::string again =
-        options.max_overlap < 1.0
-            ? learnt_already(core, view.left, report.objects, options.max_side, options.max_overlap)
-            : std::string();
+    const std::string again = options.max_overlap < 1.0
+                                  ? learnt_already(core, view.left, report.objects, options.max_overlap)
+                                  : std::string();
     if (!again.empty()) {
       give_up(a, "skipped: " + again);
       continue;
@@ -290,7 +269,7 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
         ", object " + std::to_string(a.segment.object.width) + "x" + std::to_string(a.segment.object.height) +
         " px, learning " + object.name);
     evolve_detector(object, options, a.index, interrupt);
-    const double training_mcc = std::abs(object.filter(options.max_side).training_mcc());
+    const double training_mcc = std::abs(object.detector.training_mcc());
     const std::string mcc = cv::format("%.3f", training_mcc);
     if (training_mcc < options.min_training_mcc) {
       a.reason = "the evolved detector separates the rough mask with MCC " + mcc + " only (" +

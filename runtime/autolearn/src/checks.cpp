@@ -40,7 +40,7 @@ cv::Mat blobs_touching(const cv::Mat& mask, const cv::Mat& seed) {
 }  // namespace
 
 std::string learnt_already(const cv::Mat1b& object, const cv::Mat& image,
-                           const std::vector<LearnedObject>& learnt, int max_side, double max_overlap) {
+                           const std::vector<LearnedObject>& learnt, double max_overlap) {
   for (const auto& o : learnt) {
     if (o.training.empty()) continue;
     // The first training image is the left eye of the first view, as `image`.
@@ -52,7 +52,7 @@ std::string learnt_already(const cv::Mat1b& object, const cv::Mat& image,
     // The earlier region may have been a part of the object (a lid, one face of a box) whose
     // detector finds the whole. Only its blobs that touch its rough mask count: a blob elsewhere
     // is another object it also fires on, not this one.
-    const cv::Mat found = blobs_touching(cgpip::apply_filter(o.filter(max_side), image) > 0, rough);
+    const cv::Mat found = blobs_touching(cgpip::apply_filter(o.detector, image) > 0, rough);
     const double object_px = cv::countNonZero(object);
     if (const double share = object_px > 0 ? cv::countNonZero(object & found) / object_px : 0.0;
         share > max_overlap) {

@@ -69,10 +69,9 @@ Json genome_document(const LearnedObject& object, const Attempt& attempt, const 
   info.seed = options.evolve.seed;
   info.evaluations = object.stats.evaluations;
   info.extra = &extra;
-  Json document = cgpip::genome_to_json(object.genome, info);
-  const cgpip::LoadedGenome filter = object.filter(options.max_side);
-  cgpip::add_committee_json(document, filter);
-  cgpip::add_shape_json(document, filter);
+  Json document = cgpip::genome_to_json(object.detector.genome, info);
+  cgpip::add_committee_json(document, object.detector);
+  cgpip::add_shape_json(document, object.detector);
   return document;
 }
 
@@ -98,9 +97,9 @@ Json object_json(const LearnedObject& object, const Attempt& attempt) {
           {"attempt", object.attempt},
           {"genome", object.name + "/genome.json"},
           {"cpp", object.name + "/" + class_name_of(object) + ".cpp"},
-          {"training_mcc", object.evaluation.mcc},
-          {"members", 1 + object.committee.size()},
-          {"shape", object.shape.has_value()},
+          {"training_mcc", object.detector.training_mcc()},
+          {"members", object.detector.members()},
+          {"shape", object.detector.shape.has_value()},
           {"segmentation", attempt.segmentation},
           {"views", object.views},
           {"active_nodes", object.evaluation.active_nodes},

@@ -97,17 +97,12 @@ struct LearnedObject {  // also kept in Report::rejected when its training MCC i
   std::string name;     // object-01, object-02, ...
   std::vector<cgpip::LabelledImage> training;  // left and right of each view used, at their own size
   std::vector<int> views;                      // the views they came from
-  cgpip::Genome genome;
-  cgpip::Evaluation evaluation;                   // on the training set (don't-care pixels left out)
-  std::vector<cgpip::CommitteeMember> committee;  // the further members (none: one genome)
-  int votes = 1;
-  double committee_mcc = 0.0;             // the committee's training MCC
-  std::optional<cgpip::ShapeStep> shape;  // the blobs kept after the threshold (none: every blob)
-  double shaped_mcc = 0.0;                // the training MCC with the shape step
+  // The detector as the tools read it: the genome (or committee) at the working scale, with its
+  // shape step; training_mcc() is what --min-mcc checks.
+  cgpip::LoadedGenome detector;
+  cgpip::Evaluation evaluation;  // its (first) genome's, on the training set (don't-care pixels left out)
   cgpip::EvolveStats stats;
   cgpip::StopReason stop = cgpip::StopReason::kMaxEvals;
-  // The detector as the tools read it: the genome (or committee) at max_side with its shape step.
-  cgpip::LoadedGenome filter(int max_side) const;
 };
 
 struct Report {

@@ -15,6 +15,6 @@ namespace icv::autolearn {
 // `image` touching its rough mask (a part learnt first, whose detector finds the whole). "" when
 // it is new.
 std::string learnt_already(const cv::Mat1b& object, const cv::Mat& image,
-                           const std::vector<LearnedObject>& learnt, int max_side, double max_overlap);
+                           const std::vector<LearnedObject>& learnt, double max_overlap);
 
 }  // namespace icv::autolearn
