@@ -6,7 +6,8 @@
 # usage: tests/perf/run_autolearn_random.sh BUILD_DIR OUT_DIR [FIRST_SEED [COUNT]]   (200, 20)
 # JOBS (2) scenes run at once, one evolution thread each (the result does not depend on it);
 # AUTOLEARN_ARGS adds flags to icv-autolearn (e.g. --segmentation features); WITH_POSE=1 gives it the
-# simulated head and torso encoders and the cameras' calibration, as on the robot.
+# simulated head and torso encoders and the cameras' calibration, as on the robot; MAX_EVALS (8000)
+# is the evolution budget of each object.
 set -euo pipefail
 build=$1
 out=$2
@@ -15,7 +16,7 @@ count=${4:-20}
 bin=$(cd "$build/bin" && pwd)
 mkdir -p "$out"
 export bin out
-export AUTOLEARN_ARGS=${AUTOLEARN_ARGS:-} WITH_POSE=${WITH_POSE:-0}
+export AUTOLEARN_ARGS=${AUTOLEARN_ARGS:-} WITH_POSE=${WITH_POSE:-0} MAX_EVALS=${MAX_EVALS:-8000}
 one() {
   s=$1
   d="$out/seed-$s"
@@ -27,7 +28,7 @@ one() {
   fi
   # shellcheck disable=SC2086
   "$bin/icv-autolearn" --left "datadumper:$d/sim/left" --right "datadumper:$d/sim/right" --frames 0,10 \
-    --objects 3 --max-evals 8000 --seed 1 --threads 1 --out "$d/learned" --quiet "${pose[@]}" $AUTOLEARN_ARGS
+    --objects 3 --max-evals "$MAX_EVALS" --seed 1 --threads 1 --out "$d/learned" --quiet "${pose[@]}" $AUTOLEARN_ARGS
   "$bin/autolearn-quality" --sim "$d/sim" --learned "$d/learned" --first 0 --last 29 --json >"$d/scores.json"
 }
 export -f one
