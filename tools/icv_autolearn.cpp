@@ -82,10 +82,15 @@ void add_evolution_flags(CLI::App& app, Flags& f) {
                  "(of the images' MCCs) or min (the worst image's), as cgpip-evolve --pooling")
       ->capture_default_str();
   app.add_option("--committee", o.committee,
-                 "Members of each detector's committee, sharing its budget (1: one genome; cgpip-evolve "
-                 "--committee)")
+                 "Members of each detector's committee, sharing its budget and voting (1: one genome; "
+                 "cgpip-evolve --committee)")
       ->capture_default_str();
   app.add_option("--votes", o.votes, "Votes a pixel needs in a committee (0: more than half the members)")
+      ->capture_default_str();
+  app.add_option("--committee-floor", o.committee_floor,
+                 "A committee whose training MCC is under this is set against one genome evolved with the "
+                 "whole budget, kept instead if it fits better by more than 0.05 (0..1; 0: never)")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--shape", f.shape,
                  "off: every blob; auto: a detector keeps only its blobs of the object's size in the rough "
@@ -282,5 +287,5 @@ int main(int argc, char** argv) {
   add_pose_flags(app, flags);
   return icv_tools::run_tool(
       "icv-autolearn", app, argc, argv, [&] { return run(flags); },
-      icv_tools::FlagNames{{"min_training_mcc", "--min-mcc"}});
+      icv_tools::FlagNames{{"min_training_mcc", "--min-mcc"}, {"committee_floor", "--committee-floor"}});
 }

@@ -83,16 +83,7 @@ StopReason CommitteeEvolution::run(const SyncCallback& on_sync, const std::atomi
 
 EvolveStats CommitteeEvolution::stats() const {
   EvolveStats total;
-  for (const auto& e : evolutions_) {
-    const EvolveStats& s = e->stats();
-    total.evaluations += s.evaluations;
-    total.evaluated += s.evaluated;
-    total.skipped_identical += s.skipped_identical;
-    total.rejected_early += s.rejected_early;
-    total.computed_nodes += s.computed_nodes;
-    total.reused_nodes += s.reused_nodes;
-    total.wall_seconds += s.wall_seconds;
-  }
+  for (const auto& e : evolutions_) total += e->stats();
   return total;
 }
 

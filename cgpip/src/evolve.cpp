@@ -36,6 +36,17 @@ class OpenCvSingleThreaded {
 
 }  // namespace
 
+EvolveStats& EvolveStats::operator+=(const EvolveStats& other) {
+  evaluations += other.evaluations;
+  evaluated += other.evaluated;
+  skipped_identical += other.skipped_identical;
+  rejected_early += other.rejected_early;
+  computed_nodes += other.computed_nodes;
+  reused_nodes += other.reused_nodes;
+  wall_seconds += other.wall_seconds;
+  return *this;
+}
+
 const char* to_string(StopReason r) {
   switch (r) {
     case StopReason::kMaxEvals:

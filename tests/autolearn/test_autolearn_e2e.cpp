@@ -118,6 +118,61 @@ TEST(IcvAutolearn, LearnsPlainObjectsOfARandomSceneAndTheSameSeedGivesTheSameDet
   EXPECT_EQ(nlohmann::json::parse(again.out)["attempts"][0], summary["attempts"][0]);
 }
 
+// Each detector is a committee of five by default; one that fits its rough mask worse than
+// --committee-floor is set against one genome evolved with the whole budget, which is then the plain
+// one-genome run (--committee 1) of the same attempt, and replaces it if it fits better by more than
+// 0.05.
+TEST(IcvAutolearn, ACommitteeUnderTheFloorIsSetAgainstOneGenomeWithTheWholeBudget) {
+  TempDir dir;
+  simulate(dir, 11);
+  const std::string args = "--left datadumper:" + q(dir / "sim/left") +
+                           " --right datadumper:" + q(dir / "sim/right") +
+                           " --frames 0,10 --objects 2 --max-evals 1500 --seed 1 --json --quiet";
+  const auto run = [&](const std::string& name, const std::string& flags) {
+    const auto r = run_tool("icv-autolearn", args + " " + flags + " --out " + q(dir / name), dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return r.status == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
+  };
+  const auto always = run("always", "--committee-floor 1");
+  const auto never = run("never", "--committee-floor 0");
+  const auto single = run("single", "--committee 1");
+  const auto same_attempt = [](const nlohmann::json& summary, const nlohmann::json& o) {
+    for (const auto& s : summary["objects"])
+      if (s["attempt"] == o["attempt"]) return s;
+    return nlohmann::json();
+  };
+  ASSERT_FALSE(never["objects"].empty());
+  for (const auto& o : never["objects"]) {
+    EXPECT_EQ(o["members"], 5) << o;
+    EXPECT_EQ(o["committee_mcc"], 0.0) << o;
+  }
+  int compared = 0, replaced = 0;
+  for (const auto& o : always["objects"]) {
+    const double committee_mcc = o["committee_mcc"];
+    const auto committee = same_attempt(never, o), plain = same_attempt(single, o);
+    ASSERT_FALSE(committee.is_null() || plain.is_null()) << "the same fixations: " << always.dump();
+    if (committee_mcc == 0.0) {  // a committee that fits perfectly is not under the floor
+      EXPECT_EQ(committee["training_mcc"], 1.0) << committee;
+      continue;
+    }
+    ++compared;
+    EXPECT_DOUBLE_EQ(committee_mcc, committee["training_mcc"].get<double>()) << "the default committee's";
+    EXPECT_EQ(o["evaluations"], committee["evaluations"].get<int>() + plain["evaluations"].get<int>())
+        << "both searches count: " << o;
+    const double one_genome = std::abs(plain["training_mcc"].get<double>());
+    EXPECT_EQ(o["members"], one_genome > committee_mcc + 0.05 ? 1 : 5) << "the clearly better fit: " << o;
+    if (o["members"] == 5) continue;
+    ++replaced;
+    const auto mine = cgpip::read_json_file(dir.path() / "always" / o["genome"].get<std::string>(), "genome");
+    const auto one =
+        cgpip::read_json_file(dir.path() / "single" / plain["genome"].get<std::string>(), "genome");
+    EXPECT_EQ(mine["nodes"], one["nodes"]) << "the plain run's genome";
+    EXPECT_EQ(mine["threshold"], one["threshold"]);
+  }
+  EXPECT_GE(compared, 1) << always.dump();
+  EXPECT_GE(replaced, 1) << always.dump();
+}
+
 TEST(IcvAutolearn, AnEmptySceneLearnsNothingAndSaysWhy) {
   TempDir dir;
   for (const char* eye : {"left", "right"}) {
@@ -157,6 +212,7 @@ TEST(IcvAutolearn, BadInputIsOneLineAndExitStatus2WithNothingWritten) {
       {sim + " --out " + q(dir / "o") + " --max-overlap 1.5", "--max-overlap"},
       {sim + " --out " + q(dir / "o") + " --pooling average", "--pooling"},
       {sim + " --out " + q(dir / "o") + " --shape some", "--shape"},
+      {sim + " --out " + q(dir / "o") + " --committee-floor 2", "--committee-floor"},
       {"--left datadumper:" + q(dir / "nosuch") + " --right datadumper:" + q(dir / "sim/right") + " --out " +
            q(dir / "o"),
        "nosuch"},

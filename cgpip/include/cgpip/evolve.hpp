@@ -70,6 +70,8 @@ struct EvolveStats {
   double evaluations_per_second() const {
     return wall_seconds > 0 ? static_cast<double>(evaluations) / wall_seconds : 0.0;
   }
+  // Adds another run's counts and seconds (runs one after another).
+  EvolveStats& operator+=(const EvolveStats& other);
 };
 
 enum class StopReason { kMaxEvals, kTimeBudget, kTargetFitness, kInterrupted, kPatience };

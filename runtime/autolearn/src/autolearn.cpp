@@ -58,6 +58,8 @@ void check(const View& view, const Options& o) {
   if (!(o.max_overlap >= 0 && o.max_overlap <= 1))
     throw icv::SettingError({icv::Setting{"max_overlap"}, ": within 0..1"});
   cgpip::validate(cgpip::CommitteeConfig{.members = o.committee, .votes = o.votes});
+  if (!(o.committee_floor >= 0 && o.committee_floor <= 1))
+    throw icv::SettingError({icv::Setting{"committee_floor"}, ": within 0..1"});
   if (o.segmentation != "auto" && o.segmentation != "features" && o.segmentation != "dense")
     throw icv::SettingError(
         {icv::Setting{"segmentation"}, ": auto, features or dense, not '" + o.segmentation + "'"});
@@ -168,8 +170,35 @@ LearnedObject training_pairs(const std::string& name, const std::vector<View>& v
   return object;
 }
 
+// One detector search: a committee of `members` (1: one genome) sharing the object's budget.
+struct Search {
+  cgpip::LoadedGenome detector;
+  cgpip::Evaluation evaluation;
+  cgpip::EvolveStats stats;
+  cgpip::StopReason stop = cgpip::StopReason::kMaxEvals;
+};
+
+Search search(const cgpip::TrainingSet& set, const cgpip::EvolveConfig& evolve, const Options& options,
+              int members, const std::atomic<bool>* interrupt) {
+  // A one-member committee is the plain evolution (the first member has the run's seed).
+  cgpip::CommitteeEvolution evolution(set, evolve,
+                                      {.members = members, .votes = options.votes, .shape = options.shape});
+  Search out;
+  out.stop = evolution.run({}, interrupt);
+  out.detector = evolution.result(options.max_side);
+  out.evaluation = evolution.first().best_evaluation();
+  out.stats = evolution.stats();
+  return out;
+}
+
+// One genome replaces a committee under the floor only when it fits the rough mask better by more
+// than this: by less, the vote's hold on other frames counted for more on the random scenes
+// (docs/benchmarks.md, "A committee for each detector").
+constexpr double kOneGenomeMargin = 0.05;
+
 // Evolves the object's detector on its training pairs at the working scale (a seed of its own for
-// each attempt).
+// each attempt). A committee that fits the rough mask worse than options.committee_floor is set
+// against one genome given the whole budget, and the clearly better fit is kept.
 void evolve_detector(LearnedObject& object, const Options& options, int attempt,
                      const std::atomic<bool>* interrupt) {
   std::vector<cgpip::LabelledImage> scaled;
@@ -181,13 +210,21 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
   evolve.seed = options.evolve.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
   const cgpip::TrainingSet set =
       cgpip::make_training_set(scaled, options.augment, evolve.seed, cgpip::HoldoutConfig{}, options.pooling);
-  // A one-member committee is the plain evolution (the first member has the run's seed).
-  cgpip::CommitteeEvolution evolution(
-      set, evolve, {.members = options.committee, .votes = options.votes, .shape = options.shape});
-  object.stop = evolution.run({}, interrupt);
-  object.detector = evolution.result(options.max_side);
-  object.evaluation = evolution.first().best_evaluation();
-  object.stats = evolution.stats();
+  Search found = search(set, evolve, options, options.committee, interrupt);
+  const double committee_mcc = std::abs(found.detector.training_mcc());
+  if (options.committee > 1 && committee_mcc < options.committee_floor && !(interrupt && interrupt->load())) {
+    Search single = search(set, evolve, options, 1, interrupt);
+    object.committee_mcc = committee_mcc;
+    cgpip::EvolveStats spent = found.stats;  // both searches' evaluations and time count
+    spent += single.stats;
+    if (std::abs(single.detector.training_mcc()) > committee_mcc + kOneGenomeMargin)
+      found = std::move(single);
+    found.stats = spent;
+  }
+  object.detector = std::move(found.detector);
+  object.evaluation = std::move(found.evaluation);
+  object.stats = found.stats;
+  object.stop = found.stop;
 }
 
 }  // namespace
@@ -280,6 +317,12 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
       continue;
     }
     a.learned = true;
+    if (object.committee_mcc > 0) {
+      say(object.name + ": the committee's training MCC " + cv::format("%.3f", object.committee_mcc) +
+          " is under " + cv::format("%.2f", options.committee_floor) + "; " +
+          (object.detector.is_committee() ? "kept, one genome with the whole budget fits no better"
+                                          : "one genome with the whole budget fits better"));
+    }
     say(object.name + ": training MCC " + mcc + " after " + std::to_string(object.stats.evaluations) +
         " evaluations");
     report.attempts.push_back(std::move(a));

@@ -99,6 +99,7 @@ Json object_json(const LearnedObject& object, const Attempt& attempt) {
           {"cpp", object.name + "/" + class_name_of(object) + ".cpp"},
           {"training_mcc", object.detector.training_mcc()},
           {"members", object.detector.members()},
+          {"committee_mcc", object.committee_mcc},
           {"shape", object.detector.shape.has_value()},
           {"segmentation", attempt.segmentation},
           {"views", object.views},

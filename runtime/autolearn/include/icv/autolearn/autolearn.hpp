@@ -48,12 +48,16 @@ struct Options {
   cgpip::Pooling pooling = cgpip::Pooling::kPooled;
   cgpip::ShapeMode shape = cgpip::ShapeMode::kOff;
   // Members of each detector's committee (1: one genome) and the votes a pixel needs (0: a
-  // majority), sharing the per-object budget (cgpip-evolve --committee, --votes). One by default:
-  // five members gave more good detectors on random scenes, but each member gets a fifth of the
-  // budget, too little for the scripted scene's printed tea box (docs/benchmarks.md, "A committee
-  // for each detector").
-  int committee = 1;
+  // majority), sharing the per-object budget (cgpip-evolve --committee, --votes). Where members
+  // fit their object, the vote drops each member's own false detections on other frames: five
+  // gave more good detectors on random scenes (docs/benchmarks.md, "A committee for each detector").
+  int committee = 5;
   int votes = 0;
+  // A committee whose training MCC stays under this is set against one genome evolved with the
+  // whole budget, which replaces it if it fits the rough mask better by more than 0.05 (0: never). Members
+  // with a fifth of the budget each can miss part of a many-sided object (the scripted tea box's printed
+  // sides), and their vote then keeps only the part they share.
+  double committee_floor = 0.9;
   // A detector whose training MCC stays under this is not kept: the rough mask was not an object
   // the function set can separate (a shadow, a patch of table), and a weak detector is worse than none.
   double min_training_mcc = 0.7;
@@ -103,6 +107,9 @@ struct LearnedObject {  // also kept in Report::rejected when its training MCC i
   cgpip::Evaluation evaluation;  // its (first) genome's, on the training set (don't-care pixels left out)
   cgpip::EvolveStats stats;
   cgpip::StopReason stop = cgpip::StopReason::kMaxEvals;
+  // The committee's training MCC when it stayed under Options::committee_floor and was set against
+  // one genome (the detector is then whichever fits better); 0 otherwise.
+  double committee_mcc = 0.0;
 };
 
 struct Report {
