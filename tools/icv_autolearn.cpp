@@ -87,6 +87,11 @@ void add_evolution_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option("--votes", o.votes, "Votes a pixel needs in a committee (0: more than half the members)")
       ->capture_default_str();
+  app.add_option(
+         "--oversized-negatives", o.oversized_negatives,
+         "Evolve a detector again with the views it was not segmented in, where it marks blobs over 4 "
+         "times the object's area, those blobs as background (true or false)")
+      ->capture_default_str();
   app.add_option("--committee-floor", o.committee_floor,
                  "A committee whose training MCC is under this is set against one genome evolved with the "
                  "whole budget, kept instead if it fits better by more than 0.05 (0..1; 0: never)")

@@ -213,6 +213,7 @@ TEST(IcvAutolearn, BadInputIsOneLineAndExitStatus2WithNothingWritten) {
       {sim + " --out " + q(dir / "o") + " --pooling average", "--pooling"},
       {sim + " --out " + q(dir / "o") + " --shape some", "--shape"},
       {sim + " --out " + q(dir / "o") + " --committee-floor 2", "--committee-floor"},
+      {sim + " --out " + q(dir / "o") + " --oversized-negatives maybe", "--oversized-negatives"},
       {"--left datadumper:" + q(dir / "nosuch") + " --right datadumper:" + q(dir / "sim/right") + " --out " +
            q(dir / "o"),
        "nosuch"},

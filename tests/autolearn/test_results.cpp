@@ -8,6 +8,7 @@
 #include <cmath>
 #include <icv/autolearn/results.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "icv/base/files.hpp"
@@ -173,6 +174,42 @@ TEST(AutolearnResults, ADetectorsCommitteeIsWrittenWithItsGenome) {
   EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(loaded, image)), 1600) << "two of three: the square";
   loaded.votes = 1;
   EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(loaded, image)), 16000) << "one of three: everything";
+}
+
+// A view added for its oversized detections is written after the segmented ones, named as such,
+// with its mask, in the manifest the genome's provenance points to.
+TEST(AutolearnResults, AViewAddedAsBackgroundIsWrittenWithItsMask) {
+  icv_test::TempDir dir;
+  cv::Mat image(100, 160, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::rectangle(image, cv::Rect(80, 30, 40, 40), cv::Scalar(255, 255, 255), cv::FILLED);
+  al::Report report = one_failed_attempt();
+  report.attempts.front().learned = true;
+  al::LearnedObject object;
+  object.attempt = report.attempts.front().index;
+  object.name = "object-01";
+  cv::Mat1b mask(image.size(), uchar{0});
+  mask(cv::Rect(80, 30, 40, 40)).setTo(255);
+  cv::Mat1b background(image.size(), uchar{128});
+  background(cv::Rect(0, 0, 160, 20)).setTo(0);
+  object.training = {{image, mask, "left"},
+                     {image, mask, "right"},
+                     {image, background, "view2-negatives/left"},
+                     {image, background, "view2-negatives/right"}};
+  object.views = {0};
+  object.negative_views = {2};
+  object.detector = grey_above(127.0f, 0.9);
+  report.objects.push_back(object);
+  const nlohmann::json summary = write_at_native_size(dir / "learned", report, image);
+  EXPECT_EQ(summary["objects"][0]["negative_views"], nlohmann::json({2}));
+  EXPECT_EQ(summary["objects"][0]["views"], nlohmann::json({0}));
+  const nlohmann::json manifest = icv::read_json_file(dir / "learned/object-01/manifest.json");
+  ASSERT_EQ(manifest["train"].size(), 4u);
+  EXPECT_EQ(manifest["train"][2]["image"], "train/view2-negatives-left.png");
+  EXPECT_EQ(manifest["train"][3]["mask"], "train/view2-negatives-right-mask.png");
+  const cv::Mat written = cv::imread(
+      (dir.path() / "learned/object-01/train/view2-negatives-left-mask.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(written.empty());
+  EXPECT_EQ(cv::countNonZero(written != background), 0) << "the mask as learnt from, don't care included";
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "choose.hpp"
 #include "icv/autolearn/checks.hpp"
+#include "icv/autolearn/negatives.hpp"
 #include "icv/saliency/maps.hpp"
 
 namespace icv::autolearn {
@@ -211,6 +212,7 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
   const cgpip::TrainingSet set =
       cgpip::make_training_set(scaled, options.augment, evolve.seed, cgpip::HoldoutConfig{}, options.pooling);
   Search found = search(set, evolve, options, options.committee, interrupt);
+  object.committee_mcc = 0.0;
   const double committee_mcc = std::abs(found.detector.training_mcc());
   if (options.committee > 1 && committee_mcc < options.committee_floor && !(interrupt && interrupt->load())) {
     Search single = search(set, evolve, options, 1, interrupt);
@@ -225,6 +227,23 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
   object.evaluation = std::move(found.evaluation);
   object.stats = found.stats;
   object.stop = found.stop;
+}
+
+// The object's detector, evolved again with the views it was not segmented in as background
+// where it marks oversized blobs there (negatives.hpp).
+void learn_detector(LearnedObject& object, const std::vector<View>& views, const Options& options,
+                    int attempt, const std::function<void(const std::string&)>& say,
+                    const std::atomic<bool>* interrupt) {
+  evolve_detector(object, options, attempt, interrupt);
+  if (!options.oversized_negatives || (interrupt && interrupt->load())) return;
+  const int added = add_oversized_negatives(object, views);
+  if (added == 0) return;
+  say(object.name + ": its detector marks blobs over " + cv::format("%.0f", kOversizedBlob) +
+      " times the object's area in " + std::to_string(added) +
+      " view(s) it was not segmented in; evolving it again with them as background");
+  const cgpip::EvolveStats first = object.stats;
+  evolve_detector(object, options, attempt, interrupt);
+  object.stats += first;
 }
 
 }  // namespace
@@ -305,7 +324,7 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     say("fixation " + std::to_string(a.index) + " at " + pixel_text(winner->pixel) + ": " + a.segmentation +
         ", object " + std::to_string(a.segment.object.width) + "x" + std::to_string(a.segment.object.height) +
         " px, learning " + object.name);
-    evolve_detector(object, options, a.index, interrupt);
+    learn_detector(object, views, options, a.index, say, interrupt);
     const double training_mcc = std::abs(object.detector.training_mcc());
     const std::string mcc = cv::format("%.3f", training_mcc);
     if (training_mcc < options.min_training_mcc) {

@@ -36,10 +36,14 @@ void write_training(const fs::path& dir, const LearnedObject& object) {
   fs::create_directories(dir / "train");
   Json train = Json::array();
   for (std::size_t i = 0; i < object.training.size(); ++i) {
-    // left.png, right.png for the first view, then view1-left.png ...
+    // left.png, right.png for the first view, then view1-left.png ..., then view2-negatives-left.png ...
     const std::size_t v = i / 2;
-    const std::string eye = (v == 0 ? std::string() : "view" + std::to_string(object.views[v]) + "-") +
-                            (i % 2 == 0 ? "left" : "right");
+    const std::size_t segmented = object.views.size();
+    const std::string view =
+        v == 0          ? std::string()
+        : v < segmented ? "view" + std::to_string(object.views[v]) + "-"
+                        : "view" + std::to_string(object.negative_views[v - segmented]) + "-negatives-";
+    const std::string eye = view + (i % 2 == 0 ? "left" : "right");
     cv::imwrite((dir / "train" / (eye + ".png")).string(), object.training[i].image);
     cv::imwrite((dir / "train" / (eye + "-mask.png")).string(), object.training[i].mask);
     train.push_back({{"image", "train/" + eye + ".png"}, {"mask", "train/" + eye + "-mask.png"}});
@@ -100,6 +104,7 @@ Json object_json(const LearnedObject& object, const Attempt& attempt) {
           {"training_mcc", object.detector.training_mcc()},
           {"members", object.detector.members()},
           {"committee_mcc", object.committee_mcc},
+          {"negative_views", object.negative_views},
           {"shape", object.detector.shape.has_value()},
           {"segmentation", attempt.segmentation},
           {"views", object.views},

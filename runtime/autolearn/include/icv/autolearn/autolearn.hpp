@@ -58,6 +58,9 @@ struct Options {
   // with a fifth of the budget each can miss part of a many-sided object (the scripted tea box's printed
   // sides), and their vote then keeps only the part they share.
   double committee_floor = 0.9;
+  // Evolve a detector again with the views it was not segmented in, their oversized detections as
+  // background (negatives.hpp), when it marks any there.
+  bool oversized_negatives = true;
   // A detector whose training MCC stays under this is not kept: the rough mask was not an object
   // the function set can separate (a shadow, a patch of table), and a weak detector is worse than none.
   double min_training_mcc = 0.7;
@@ -101,6 +104,10 @@ struct LearnedObject {  // also kept in Report::rejected when its training MCC i
   std::string name;     // object-01, object-02, ...
   std::vector<cgpip::LabelledImage> training;  // left and right of each view used, at their own size
   std::vector<int> views;                      // the views they came from
+  // Views the object was not segmented in whose pixels the first detector marked in blobs far
+  // larger than the object: their pairs, those blobs as background and the rest don't care, follow
+  // the segmented views' in `training`, and the detector was evolved again with them.
+  std::vector<int> negative_views;
   // The detector as the tools read it: the genome (or committee) at the working scale, with its
   // shape step; training_mcc() is what --min-mcc checks.
   cgpip::LoadedGenome detector;
