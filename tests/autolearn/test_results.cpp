@@ -145,16 +145,28 @@ TEST(AutolearnResults, ADetectorsShapeStepIsWrittenWithItsGenome) {
   EXPECT_EQ(cv::countNonZero(cgpip::apply_filter(object.detector, image)), 1700);
 }
 
-// A committee's further members and its votes are written with its genome too.
-TEST(AutolearnResults, ADetectorsCommitteeIsWrittenWithItsGenome) {
-  icv_test::TempDir dir;
+// A 40x40 white square on a black 160x100 image.
+cv::Mat white_square() {
   cv::Mat image(100, 160, CV_8UC3, cv::Scalar(0, 0, 0));
   cv::rectangle(image, cv::Rect(80, 30, 40, 40), cv::Scalar(255, 255, 255), cv::FILLED);
-  al::Report report = one_failed_attempt();
+  return image;
+}
+
+// The report's attempt, now learnt, and the object it gave (training set and detector to fill in).
+al::LearnedObject learnt_from(al::Report& report) {
   report.attempts.front().learned = true;
   al::LearnedObject object;
   object.attempt = report.attempts.front().index;
   object.name = "object-01";
+  return object;
+}
+
+// A committee's further members and its votes are written with its genome too.
+TEST(AutolearnResults, ADetectorsCommitteeIsWrittenWithItsGenome) {
+  icv_test::TempDir dir;
+  const cv::Mat image = white_square();
+  al::Report report = one_failed_attempt();
+  al::LearnedObject object = learnt_from(report);
   object.training = {{image, cv::Mat(image.size(), CV_8UC1, cv::Scalar(0)), "left"}};
   object.views = {0};
   // Member 1 finds the white square, member 2 everything, member 3 nothing.
@@ -180,13 +192,9 @@ TEST(AutolearnResults, ADetectorsCommitteeIsWrittenWithItsGenome) {
 // with its mask, in the manifest the genome's provenance points to.
 TEST(AutolearnResults, AViewAddedAsBackgroundIsWrittenWithItsMask) {
   icv_test::TempDir dir;
-  cv::Mat image(100, 160, CV_8UC3, cv::Scalar(0, 0, 0));
-  cv::rectangle(image, cv::Rect(80, 30, 40, 40), cv::Scalar(255, 255, 255), cv::FILLED);
+  const cv::Mat image = white_square();
   al::Report report = one_failed_attempt();
-  report.attempts.front().learned = true;
-  al::LearnedObject object;
-  object.attempt = report.attempts.front().index;
-  object.name = "object-01";
+  al::LearnedObject object = learnt_from(report);
   cv::Mat1b mask(image.size(), uchar{0});
   mask(cv::Rect(80, 30, 40, 40)).setTo(255);
   cv::Mat1b background(image.size(), uchar{128});
