@@ -194,7 +194,7 @@ Search search(const cgpip::TrainingSet& set, const cgpip::EvolveConfig& evolve, 
 
 // One genome replaces a committee under the floor only when it fits the rough mask better by more
 // than this: by less, the vote's hold on other frames counted for more on the random scenes
-// (docs/benchmarks.md, "A committee for each detector").
+// (docs/benchmarks.md, "A committee, or one genome where it fits clearly better").
 constexpr double kOneGenomeMargin = 0.05;
 
 // Evolves the object's detector on its training pairs at the working scale (a seed of its own for
@@ -229,12 +229,23 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
   object.stop = found.stop;
 }
 
+// Says how a committee under the floor fared against one genome, when they were compared.
+void say_committee(const LearnedObject& object, const Options& options,
+                   const std::function<void(const std::string&)>& say) {
+  if (object.committee_mcc <= 0) return;
+  say(object.name + ": the committee's training MCC " + cv::format("%.3f", object.committee_mcc) +
+      " is under " + cv::format("%.2f", options.committee_floor) + "; " +
+      (object.detector.is_committee() ? "kept, one genome with the whole budget fits no better"
+                                      : "one genome with the whole budget fits better"));
+}
+
 // The object's detector, evolved again with the views it was not segmented in as background
 // where it marks oversized blobs there (negatives.hpp).
 void learn_detector(LearnedObject& object, const std::vector<View>& views, const Options& options,
                     int attempt, const std::function<void(const std::string&)>& say,
                     const std::atomic<bool>* interrupt) {
   evolve_detector(object, options, attempt, interrupt);
+  say_committee(object, options, say);
   if (!options.oversized_negatives || (interrupt && interrupt->load())) return;
   const int added = add_oversized_negatives(object, views);
   if (added == 0) return;
@@ -243,6 +254,7 @@ void learn_detector(LearnedObject& object, const std::vector<View>& views, const
       " view(s) it was not segmented in; evolving it again with them as background");
   const cgpip::EvolveStats first = object.stats;
   evolve_detector(object, options, attempt, interrupt);
+  say_committee(object, options, say);
   object.stats += first;
 }
 
@@ -336,12 +348,6 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
       continue;
     }
     a.learned = true;
-    if (object.committee_mcc > 0) {
-      say(object.name + ": the committee's training MCC " + cv::format("%.3f", object.committee_mcc) +
-          " is under " + cv::format("%.2f", options.committee_floor) + "; " +
-          (object.detector.is_committee() ? "kept, one genome with the whole budget fits no better"
-                                          : "one genome with the whole budget fits better"));
-    }
     say(object.name + ": training MCC " + mcc + " after " + std::to_string(object.stats.evaluations) +
         " evaluations");
     report.attempts.push_back(std::move(a));
