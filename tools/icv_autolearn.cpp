@@ -251,7 +251,6 @@ int run(const Flags& f) {
   options.evolve.threads = f.threads;
   options.pooling = cgpip::pooling_from_string(f.pooling, "--pooling");
   options.shape = cgpip::shape_mode_from_string(f.shape, "--shape");
-  cgpip::validate(cgpip::CommitteeConfig{.members = options.committee, .votes = options.votes});
   if (f.max_evals < 0 && f.time_budget <= 0)
     throw cgpip::InputError("--max-evals -1 needs a --time-budget (the evolution must stop)");
   std::optional<tbb::global_control> threads;

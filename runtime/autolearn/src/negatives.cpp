@@ -11,20 +11,14 @@ cv::Mat1b oversized_detections(const cgpip::LoadedGenome& detector, const cv::Ma
   const cv::Mat found = cgpip::apply_filter(detector, image) > 0;
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(found, labels, stats, centroids, 8, CV_32S);
-  std::vector<bool> oversized(static_cast<std::size_t>(n), false);
+  cv::Mat1b mask(image.size(), uchar{128});
   bool any = false;
   for (int l = 1; l < n; ++l) {
-    oversized[static_cast<std::size_t>(l)] = stats.at<int>(l, cv::CC_STAT_AREA) > max_area;
-    any = any || oversized[static_cast<std::size_t>(l)];
+    if (stats.at<int>(l, cv::CC_STAT_AREA) <= max_area) continue;
+    mask.setTo(0, labels == l);
+    any = true;
   }
-  if (!any) return {};
-  cv::Mat1b mask(image.size(), uchar{128});
-  for (int y = 0; y < mask.rows; ++y) {
-    const int* row = labels.ptr<int>(y);
-    for (int x = 0; x < mask.cols; ++x)
-      if (oversized[static_cast<std::size_t>(row[x])]) mask(y, x) = 0;
-  }
-  return mask;
+  return any ? mask : cv::Mat1b();
 }
 
 int add_oversized_negatives(LearnedObject& object, const std::vector<View>& views) {
@@ -38,9 +32,11 @@ int add_oversized_negatives(LearnedObject& object, const std::vector<View>& view
     if (left.empty() && right.empty()) continue;
     const std::string tag = object.name + "/view" + std::to_string(k) + "-negatives";
     // An eye without an oversized blob adds no pixel: all don't care.
-    const cv::Mat1b none(views[k].left.size(), uchar{128});
-    object.training.push_back({views[k].left.clone(), left.empty() ? none : left, tag + "/left"});
-    object.training.push_back({views[k].right.clone(), right.empty() ? none.clone() : right, tag + "/right"});
+    const auto or_none = [&](const cv::Mat1b& m) {
+      return m.empty() ? cv::Mat1b(views[k].left.size(), uchar{128}) : m;
+    };
+    object.training.push_back({views[k].left.clone(), or_none(left), tag + "/left"});
+    object.training.push_back({views[k].right.clone(), or_none(right), tag + "/right"});
     object.negative_views.push_back(view);
     ++added;
   }
