@@ -129,9 +129,11 @@ void add_segmentation_flags(CLI::App& app, Flags& f) {
                  "Keep a detector only if its training MCC reaches this (0..1)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  app.add_option("--max-overlap", o.max_overlap,
-                 "Skip a region that shares more than this (of the smaller) with an object learnt already: "
-                 "its rough mask or its detector's blobs around it (0..1, e.g. 0.5; 1: off)")
+  app.add_option(
+         "--max-overlap", o.max_overlap,
+         "One object, one detector: skip a region more than this share of which lies in an object "
+         "learnt already (its rough mask, or its detector's blobs around it); a larger region holding "
+         "more than this share of one earlier rough mask replaces that object (0..1; 1: off)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--min-relief", o.region.min_relief,

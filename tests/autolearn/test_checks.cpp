@@ -1,6 +1,6 @@
 // The checks of icv/autolearn/checks.hpp (issue 20) on a random icv-sim scene (seed 101): a region
 // inside an object learnt already is that object again, by its rough mask or by what its detector
-// finds.
+// finds; a region holding an earlier object as its part replaces it, unless it holds two.
 #include <gtest/gtest.h>
 
 #include <icv/autolearn/checks.hpp>
@@ -74,17 +74,50 @@ cv::Mat1b top_half(const cv::Mat1b& m) {
   return out;
 }
 
+using icv::autolearn::compare_with_learnt;
+
 TEST(AutolearnChecks, ARegionInsideAnObjectLearntAlreadyIsThatObjectAgain) {
   const cv::Mat1b ball = scene().mask("yellow_ball", 0), other = scene().mask("purple_ball", 0);
   ASSERT_GT(cv::countNonZero(ball), 1000);
   ASSERT_GT(cv::countNonZero(other), 1000);
+  // The whole ball was learnt, now a part of it (its top half) is fixated; then the ball again.
+  const std::vector<icv::autolearn::LearnedObject> learnt{learn(ball, ball)};
+  for (const cv::Mat1b& region : {top_half(ball), ball}) {
+    const auto known = compare_with_learnt(region, scene().frame(0), learnt, 0.5);
+    EXPECT_NE(known.again.find("% of it lies in object-01's rough mask: learnt already"), std::string::npos)
+        << known.again;
+    EXPECT_EQ(known.whole_of, -1);
+  }
+  // Another object is new; and 1 turns the check off.
+  EXPECT_EQ(compare_with_learnt(other, scene().frame(0), learnt, 0.5).again, "");
+  EXPECT_EQ(compare_with_learnt(top_half(ball), scene().frame(0), learnt, 1.0).again, "");
+}
+
+TEST(AutolearnChecks, ARegionHoldingAnObjectLearntAsItsPartReplacesIt) {
+  const cv::Mat1b ball = scene().mask("yellow_ball", 0), other = scene().mask("purple_ball", 0);
   // First a part of the ball was learnt (its top half), now the whole ball is fixated.
   const std::vector<icv::autolearn::LearnedObject> learnt{learn(top_half(ball), top_half(ball))};
-  const std::string again = icv::autolearn::learnt_already(ball, scene().frame(0), learnt, 0.5);
-  EXPECT_NE(again.find("object-01's rough mask: learnt already"), std::string::npos) << again;
-  // Another object is new; and 1 turns the check off.
-  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, 0.5), "");
-  EXPECT_EQ(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, 1.0), "");
+  const auto whole = compare_with_learnt(ball, scene().frame(0), learnt, 0.5);
+  EXPECT_EQ(whole.again, "");
+  EXPECT_EQ(whole.whole_of, 0);
+  EXPECT_NE(whole.why_whole.find("100% of object-01's rough mask lies in it"), std::string::npos)
+      << whole.why_whole;
+  const auto new_one = compare_with_learnt(other, scene().frame(0), learnt, 0.5);
+  EXPECT_EQ(new_one.again, "");
+  EXPECT_EQ(new_one.whole_of, -1);
+  EXPECT_EQ(compare_with_learnt(ball, scene().frame(0), learnt, 1.0).whole_of, -1);
+}
+
+TEST(AutolearnChecks, ARegionHoldingTwoObjectsLearntIsSkipped) {
+  const cv::Mat1b ball = scene().mask("yellow_ball", 0), other = scene().mask("purple_ball", 0);
+  std::vector<icv::autolearn::LearnedObject> learnt{learn(ball, ball), learn(other, other)};
+  learnt[1].name = "object-02";
+  cv::Mat1b both;
+  cv::bitwise_or(ball, other, both);
+  cv::dilate(both, both, cv::Mat());  // a region grown over both, larger than either
+  const auto known = compare_with_learnt(both, scene().frame(0), learnt, 0.5);
+  EXPECT_EQ(known.again, "it holds the rough masks of object-01 and object-02: more than one object");
+  EXPECT_EQ(known.whole_of, -1);
 }
 
 TEST(AutolearnChecks, WhatAnEarlierDetectorFindsAroundItsRoughMaskCountsAsThatObject) {
@@ -95,9 +128,9 @@ TEST(AutolearnChecks, WhatAnEarlierDetectorFindsAroundItsRoughMaskCountsAsThatOb
   ASSERT_GT(std::abs(learnt[0].evaluation.mcc), 0.7) << "a detector of the ball";
   cv::Mat1b bottom;
   cv::subtract(ball, top_half(ball), bottom);
-  const std::string again = icv::autolearn::learnt_already(bottom, scene().frame(0), learnt, 0.5);
+  const std::string again = compare_with_learnt(bottom, scene().frame(0), learnt, 0.5).again;
   EXPECT_NE(again.find("what object-01's detector finds: learnt already"), std::string::npos) << again;
-  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, 0.5), "");
+  EXPECT_EQ(compare_with_learnt(other, scene().frame(0), learnt, 0.5).again, "");
 }
 
 TEST(AutolearnChecks, AnotherObjectAnEarlierDetectorAlsoFiresOnIsNew) {
@@ -108,8 +141,8 @@ TEST(AutolearnChecks, AnotherObjectAnEarlierDetectorAlsoFiresOnIsNew) {
   cv::bitwise_or(ball, other, both);
   const std::vector<icv::autolearn::LearnedObject> learnt{learn(both, ball)};
   ASSERT_GT(std::abs(learnt[0].evaluation.mcc), 0.7) << "a detector of both balls";
-  EXPECT_EQ(icv::autolearn::learnt_already(other, scene().frame(0), learnt, 0.5), "");
-  EXPECT_NE(icv::autolearn::learnt_already(ball, scene().frame(0), learnt, 0.5), "");
+  EXPECT_EQ(compare_with_learnt(other, scene().frame(0), learnt, 0.5).again, "");
+  EXPECT_NE(compare_with_learnt(ball, scene().frame(0), learnt, 0.5).again, "");
 }
 
 }  // namespace

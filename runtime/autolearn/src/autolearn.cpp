@@ -258,6 +258,24 @@ void learn_detector(LearnedObject& object, const std::vector<View>& views, const
   object.stats += first;
 }
 
+// Adds a detector learnt to the report; one learnt from a region holding an earlier object as its
+// part (Known::whole_of) takes that object's place, and the earlier attempt is no longer a learnt one.
+void keep(Report& report, LearnedObject object, const Known& known,
+          const std::function<void(const std::string&)>& say) {
+  if (known.whole_of < 0) {
+    report.objects.push_back(std::move(object));
+    return;
+  }
+  LearnedObject& part = report.objects[static_cast<std::size_t>(known.whole_of)];
+  Attempt& earlier = report.attempts[static_cast<std::size_t>(part.attempt - 1)];
+  earlier.learned = false;
+  earlier.reason = "a part of the region of fixation " + std::to_string(object.attempt) +
+                   ", which replaces it (" + known.why_whole + ")";
+  say(object.name + ": replaces the detector of fixation " + std::to_string(part.attempt) + ", " +
+      known.why_whole);
+  part = std::move(object);
+}
+
 }  // namespace
 
 Report learn(const std::vector<View>& views, const Options& options, const Progress& progress,
@@ -317,18 +335,16 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     clear_attended(map, a.segment.rough, size);
     cv::Mat1b core;
     cv::compare(a.segment.training_mask, 255, core, cv::CMP_EQ);
-    // Off (1) by default: no earlier detector is run then.
-    const std::string again = options.max_overlap < 1.0
-                                  ? learnt_already(core, view.left, report.objects, options.max_overlap)
-                                  : std::string();
-    if (!again.empty()) {
-      give_up(a, "skipped: " + again);
+    const Known known = compare_with_learnt(core, view.left, report.objects, options.max_overlap);
+    if (!known.again.empty()) {
+      give_up(a, "skipped: " + known.again);
       continue;
     }
-
-    LearnedObject object =
-        training_pairs(cv::format("object-%02d", static_cast<int>(report.objects.size()) + 1), views, choice,
-                       a, options, say);
+    // A region that holds an earlier object as its part is learnt under that object's name.
+    const std::string name = known.whole_of >= 0
+                                 ? report.objects[static_cast<std::size_t>(known.whole_of)].name
+                                 : cv::format("object-%02d", static_cast<int>(report.objects.size()) + 1);
+    LearnedObject object = training_pairs(name, views, choice, a, options, say);
     if (const std::string problem = training_problem(object.training); !problem.empty()) {
       give_up(a, problem);
       continue;
@@ -351,7 +367,7 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     say(object.name + ": training MCC " + mcc + " after " + std::to_string(object.stats.evaluations) +
         " evaluations");
     report.attempts.push_back(std::move(a));
-    report.objects.push_back(std::move(object));
+    keep(report, std::move(object), known, say);
   }
   if (report.stopped.empty())
     report.stopped = "learned " + std::to_string(report.objects.size()) + " objects";

@@ -64,12 +64,13 @@ struct Options {
   // A detector whose training MCC stays under this is not kept: the rough mask was not an object
   // the function set can separate (a shadow, a patch of table), and a weak detector is worse than none.
   double min_training_mcc = 0.7;
-  // A region more than this share of which (of the smaller of the two) lies in an earlier object's
-  // rough mask, or more than this share of which lies in the blobs that object's detector finds in
-  // the first view touching that mask, is that object again (a part, then the whole): skipped. 1
-  // turns the check off: the default, since keeping the first of the two (often the part) cost a
-  // good detector on the random-scene benchmark (docs/benchmarks.md, "An object learnt once").
-  double max_overlap = 1.0;
+  // One object, one detector (checks.hpp): a region more than this share of which lies in an earlier
+  // object's rough mask, or in the blobs that object's detector finds in the first view touching
+  // that mask, is that object again and is skipped; a larger region that holds more than this share
+  // of one earlier rough mask is its whole (a lid, then the cylinder) and replaces it, one holding
+  // two is skipped. 1 turns the check off. On the random-scene benchmark it gave 4 more good
+  // detectors over 110 scenes and none more under 0.3 (docs/benchmarks.md, "One object, one detector").
+  double max_overlap = 0.5;
   // The saliency of each cell is scaled by the share of its pixels off the scene's dominant
   // surface in depth (region.hpp's surface_pixels: the table), so that fewer fixations land on the
   // table's grain and edges. Off by default: on development scenes 500-509 it gave as many good
