@@ -7,6 +7,7 @@
 #include <set>
 
 #include "autolearn_score.hpp"
+#include "random_scene.hpp"
 #include "tool_runner.hpp"
 
 namespace {
@@ -67,9 +68,7 @@ TEST(IcvAutolearn, LearnsDetectorsWithoutAHumanThatFindTheirObjectsInOtherFrames
 // are segmented densely, in both views, and their detectors find them in the frames not learnt from.
 TEST(IcvAutolearn, LearnsPlainObjectsOfARandomSceneAndTheSameSeedGivesTheSameDetector) {
   TempDir dir;
-  const auto sim = run_tool(
-      "icv-sim",
-      "--objects 5 --frames 14 --seed 101 --image-size 640x480 --out " + q(dir / "sim") + " --quiet", dir);
+  const auto sim = icv_test::simulate_random_scene(dir, 101, 14);
   ASSERT_EQ(sim.status, 0) << sim.err;
   const std::string args = "--left datadumper:" + q(dir / "sim/left") +
                            " --right datadumper:" + q(dir / "sim/right") +

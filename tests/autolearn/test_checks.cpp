@@ -7,23 +7,19 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "random_scene.hpp"
 #include "tool_runner.hpp"
 
 namespace {
 
 using icv_test::run_tool;
 using icv_test::TempDir;
-namespace fs = std::filesystem;
-
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
 // Seed 101: three plain balls, a striped ball and a noise-textured cylinder on the wooden table.
 struct Scene {
   TempDir dir;
   Scene() {
-    const auto r = run_tool(
-        "icv-sim",
-        "--objects 5 --frames 11 --seed 101 --image-size 640x480 --out " + q(dir / "sim") + " --quiet", dir);
+    const auto r = icv_test::simulate_random_scene(dir, 101, 11);
     EXPECT_EQ(r.status, 0) << r.err;
   }
   cv::Mat frame(int n) const {

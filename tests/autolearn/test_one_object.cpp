@@ -6,6 +6,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "random_scene.hpp"
 #include "tool_runner.hpp"
 
 namespace {
@@ -22,9 +23,7 @@ int object_pixels(const fs::path& mask) {
 
 TEST(IcvAutolearn, AWholeFixatedAfterItsPartReplacesThePartsDetector) {
   TempDir dir;
-  const auto sim = run_tool(
-      "icv-sim",
-      "--objects 5 --frames 11 --seed 200 --image-size 640x480 --out " + q(dir / "sim") + " --quiet", dir);
+  const auto sim = icv_test::simulate_random_scene(dir, 200, 11);
   ASSERT_EQ(sim.status, 0) << sim.err;
   const std::string args =
       "--left datadumper:" + q(dir / "sim/left") + " --right datadumper:" + q(dir / "sim/right") +

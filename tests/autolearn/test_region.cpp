@@ -9,16 +9,14 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "autolearn_score.hpp"
+#include "random_scene.hpp"
 #include "tool_runner.hpp"
 
 namespace {
 
 using icv_test::run_tool;
 using icv_test::TempDir;
-namespace fs = std::filesystem;
 using icv::autolearn::RegionCandidate;
-
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
 double iou(const cv::Mat& a, const cv::Mat& b) {
   const double inter = cv::countNonZero(a & b), uni = cv::countNonZero(a | b);
@@ -41,10 +39,7 @@ struct Scene {
 
 // Seed 101: three plain balls, a striped ball and a noise-textured cylinder on the wooden table.
 Scene simulate(const TempDir& dir, int seed = 101) {
-  const auto r = run_tool("icv-sim",
-                          "--objects 5 --frames 1 --seed " + std::to_string(seed) +
-                              " --image-size 640x480 --out " + q(dir / "sim") + " --quiet",
-                          dir);
+  const auto r = icv_test::simulate_random_scene(dir, seed, 1);
   EXPECT_EQ(r.status, 0) << r.err;
   Scene s;
   s.left = cv::imread((dir.path() / "sim/left/00000000.ppm").string(), cv::IMREAD_COLOR);
