@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <icv/autolearn/autolearn.hpp>
+#include <icv/autolearn/negatives.hpp>
 #include <icv/autolearn/results.hpp>
 #include <icv/geometry/calibration.hpp>
 #include <icv/geometry/stereo.hpp>
@@ -89,8 +90,9 @@ void add_evolution_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option(
          "--oversized-negatives", o.oversized_negatives,
-         "Evolve a detector again with the views it was not segmented in, where it marks blobs over 4 "
-         "times the object's area, those blobs as background (true or false)")
+         "Evolve a detector again with the views it was not segmented in, where it marks blobs over " +
+             cv::format("%.0f", icv::autolearn::kOversizedBlob) +
+             " times the object's area, those blobs as background (true or false)")
       ->capture_default_str();
   app.add_option("--committee-floor", o.committee_floor,
                  "A committee whose training MCC is under this is set against one genome evolved with the "

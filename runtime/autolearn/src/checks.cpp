@@ -43,8 +43,7 @@ Known compare_with_learnt(const cv::Mat1b& object, const cv::Mat& image,
     if (o.training.empty()) continue;
     // The first training image is the left eye of the first view, as `image`.
     const cv::Mat rough = o.training.front().mask == 255;
-    const double rough_px = cv::countNonZero(rough);
-    const double both = rough_px > 0 ? cv::countNonZero(object & rough) : 0.0;
+    const double rough_px = cv::countNonZero(rough), both = cv::countNonZero(object & rough);
     if (rough_px > 0 && both / rough_px > max_overlap && object_px > rough_px) {
       parts.push_back(o.name);
       known.whole_of = static_cast<int>(i);
