@@ -96,7 +96,10 @@ void add_evolution_flags(CLI::App& app, Flags& f) {
       ->capture_default_str();
   app.add_option("--committee-floor", o.committee_floor,
                  "A committee whose training MCC is under this is set against one genome evolved with the "
-                 "whole budget, kept instead if it fits better by more than 0.05 (0..1; 0: never)")
+                 "whole budget, kept instead if it fits better by more than " +
+                     cv::format("%.2f", icv::autolearn::kOneGenomeMargin) + " (and at least " +
+                     cv::format("%.2f", icv::autolearn::kOneGenomeFit) +
+                     " where the committee fails --min-mcc) (0..1; 0: never)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--shape", f.shape,

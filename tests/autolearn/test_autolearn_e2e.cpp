@@ -120,21 +120,24 @@ TEST(IcvAutolearn, LearnsPlainObjectsOfARandomSceneAndTheSameSeedGivesTheSameDet
 // Each detector is a committee of five by default; one that fits its rough mask worse than
 // --committee-floor is set against one genome evolved with the whole budget, which is then the plain
 // one-genome run (--committee 1) of the same attempt, and replaces it if it fits better by more than
-// 0.05.
+// 0.05 and, where the committee fails --min-mcc, at least 0.9; else the committee fails it.
 TEST(IcvAutolearn, ACommitteeUnderTheFloorIsSetAgainstOneGenomeWithTheWholeBudget) {
   TempDir dir;
   simulate(dir, 11);
+  // Seed 4 at 1,500 evaluations has both cases: a committee of 0.60 against a genome of 0.84 (better,
+  // not good: it replaces the committee at --min-mcc 0.5, not at 0.7) and one of 0.89 against 0.98.
   const std::string args = "--left datadumper:" + q(dir / "sim/left") +
                            " --right datadumper:" + q(dir / "sim/right") +
-                           " --frames 0,10 --objects 2 --max-evals 1500 --seed 1 --json --quiet";
+                           " --frames 0,10 --objects 3 --max-evals 1500 --seed 4 --json --quiet";
   const auto run = [&](const std::string& name, const std::string& flags) {
     const auto r = run_tool("icv-autolearn", args + " " + flags + " --out " + q(dir / name), dir);
     EXPECT_EQ(r.status, 0) << r.err;
     return r.status == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
   };
-  const auto always = run("always", "--committee-floor 1");
-  const auto never = run("never", "--committee-floor 0");
-  const auto single = run("single", "--committee 1");
+  const auto always = run("always", "--committee-floor 1 --min-mcc 0.5");
+  const auto never = run("never", "--committee-floor 0 --min-mcc 0.5");
+  const auto single = run("single", "--committee 1 --min-mcc 0.5");
+  const auto strict = run("strict", "--committee-floor 1");
   const auto same_attempt = [](const nlohmann::json& summary, const nlohmann::json& o) {
     for (const auto& s : summary["objects"])
       if (s["attempt"] == o["attempt"]) return s;
@@ -144,8 +147,9 @@ TEST(IcvAutolearn, ACommitteeUnderTheFloorIsSetAgainstOneGenomeWithTheWholeBudge
   for (const auto& o : never["objects"]) {
     EXPECT_EQ(o["members"], 5) << o;
     EXPECT_EQ(o["committee_mcc"], 0.0) << o;
+    EXPECT_EQ(o["one_genome_mcc"], 0.0) << o;
   }
-  int compared = 0, replaced = 0;
+  int compared = 0, replaced = 0, weak_refused = 0;
   for (const auto& o : always["objects"]) {
     const double committee_mcc = o["committee_mcc"];
     const auto committee = same_attempt(never, o), plain = same_attempt(single, o);
@@ -159,7 +163,22 @@ TEST(IcvAutolearn, ACommitteeUnderTheFloorIsSetAgainstOneGenomeWithTheWholeBudge
     EXPECT_EQ(o["evaluations"], committee["evaluations"].get<int>() + plain["evaluations"].get<int>())
         << "both searches count: " << o;
     const double one_genome = std::abs(plain["training_mcc"].get<double>());
-    EXPECT_EQ(o["members"], one_genome > committee_mcc + 0.05 ? 1 : 5) << "the clearly better fit: " << o;
+    EXPECT_DOUBLE_EQ(o["one_genome_mcc"].get<double>(), one_genome) << o;
+    const bool better = one_genome > committee_mcc + 0.05;
+    EXPECT_EQ(o["members"], better && (committee_mcc >= 0.5 || one_genome >= 0.9) ? 1 : 5)
+        << "the clearly better fit: " << o;
+    if (better && committee_mcc < 0.7 && one_genome < 0.9) {
+      // At the default --min-mcc the committee fails, and the genome is not good enough to replace it.
+      const int index = o["attempt"].get<int>() - 1;
+      ASSERT_LT(index, static_cast<int>(strict["attempts"].size())) << strict.dump();
+      const auto& attempt = strict["attempts"][static_cast<std::size_t>(index)];
+      EXPECT_FALSE(attempt["learned"].get<bool>()) << attempt;
+      EXPECT_NE(attempt["reason"].get<std::string>().find(
+                    cv::format("one genome fits it %.3f, under the 0.90", one_genome)),
+                std::string::npos)
+          << attempt;
+      ++weak_refused;
+    }
     if (o["members"] == 5) continue;
     ++replaced;
     const auto mine = cgpip::read_json_file(dir.path() / "always" / o["genome"].get<std::string>(), "genome");
@@ -170,6 +189,7 @@ TEST(IcvAutolearn, ACommitteeUnderTheFloorIsSetAgainstOneGenomeWithTheWholeBudge
   }
   EXPECT_GE(compared, 1) << always.dump();
   EXPECT_GE(replaced, 1) << always.dump();
+  EXPECT_GE(weak_refused, 1) << always.dump();
 }
 
 TEST(IcvAutolearn, AnEmptySceneLearnsNothingAndSaysWhy) {

@@ -192,14 +192,9 @@ Search search(const cgpip::TrainingSet& set, const cgpip::EvolveConfig& evolve, 
   return out;
 }
 
-// One genome replaces a committee under the floor only when it fits the rough mask better by more
-// than this: by less, the vote's hold on other frames counted for more on the random scenes
-// (docs/benchmarks.md, "A committee, or one genome where it fits clearly better").
-constexpr double kOneGenomeMargin = 0.05;
-
 // Evolves the object's detector on its training pairs at the working scale (a seed of its own for
 // each attempt). A committee that fits the rough mask worse than options.committee_floor is set
-// against one genome given the whole budget, and the clearly better fit is kept.
+// against one genome given the whole budget, which replaces it where it fits clearly better and well.
 void evolve_detector(LearnedObject& object, const Options& options, int attempt,
                      const std::atomic<bool>* interrupt) {
   std::vector<cgpip::LabelledImage> scaled;
@@ -212,14 +207,15 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
   const cgpip::TrainingSet set =
       cgpip::make_training_set(scaled, options.augment, evolve.seed, cgpip::HoldoutConfig{}, options.pooling);
   Search found = search(set, evolve, options, options.committee, interrupt);
-  object.committee_mcc = 0.0;
+  object.committee_mcc = object.one_genome_mcc = 0.0;
   const double committee_mcc = std::abs(found.detector.training_mcc());
   if (options.committee > 1 && committee_mcc < options.committee_floor && !(interrupt && interrupt->load())) {
     Search single = search(set, evolve, options, 1, interrupt);
     object.committee_mcc = committee_mcc;
     cgpip::EvolveStats spent = found.stats;  // both searches' evaluations and time count
     spent += single.stats;
-    if (std::abs(single.detector.training_mcc()) > committee_mcc + kOneGenomeMargin)
+    object.one_genome_mcc = std::abs(single.detector.training_mcc());
+    if (one_genome_replaces(committee_mcc, object.one_genome_mcc, options.min_training_mcc))
       found = std::move(single);
     found.stats = spent;
   }
@@ -233,10 +229,28 @@ void evolve_detector(LearnedObject& object, const Options& options, int attempt,
 void say_committee(const LearnedObject& object, const Options& options,
                    const std::function<void(const std::string&)>& say) {
   if (object.committee_mcc <= 0) return;
+  std::string verdict = "one genome with the whole budget fits " + cv::format("%.3f", object.one_genome_mcc);
+  if (!object.detector.is_committee())
+    verdict += ", better: it replaces it";
+  else if (object.one_genome_mcc <= object.committee_mcc + kOneGenomeMargin)
+    verdict += ", no better: kept";
+  else
+    verdict += ", under the " + cv::format("%.2f", kOneGenomeFit) +
+               " asked of one genome where the committee fails --min-mcc";
   say(object.name + ": the committee's training MCC " + cv::format("%.3f", object.committee_mcc) +
-      " is under " + cv::format("%.2f", options.committee_floor) + "; " +
-      (object.detector.is_committee() ? "kept, one genome with the whole budget fits no better"
-                                      : "one genome with the whole budget fits better"));
+      " is under " + cv::format("%.2f", options.committee_floor) + "; " + verdict);
+}
+
+// Why a detector under --min-mcc is not kept, with the one genome it was set against if that fit
+// better but not well enough to replace it.
+std::string weak_fit(const LearnedObject& object, const Options& options) {
+  std::string why = "the evolved detector separates the rough mask with MCC " +
+                    cv::format("%.3f", std::abs(object.detector.training_mcc())) + " only (" +
+                    cv::format("%.2f", options.min_training_mcc) + " needed)";
+  if (object.detector.is_committee() && object.one_genome_mcc > object.committee_mcc + kOneGenomeMargin)
+    why += "; one genome fits it " + cv::format("%.3f", object.one_genome_mcc) + ", under the " +
+           cv::format("%.2f", kOneGenomeFit) + " asked of it there";
+  return why;
 }
 
 // The object's detector, evolved again with the views it was not segmented in as background
@@ -356,8 +370,7 @@ Report learn(const std::vector<View>& views, const Options& options, const Progr
     const double training_mcc = std::abs(object.detector.training_mcc());
     const std::string mcc = cv::format("%.3f", training_mcc);
     if (training_mcc < options.min_training_mcc) {
-      a.reason = "the evolved detector separates the rough mask with MCC " + mcc + " only (" +
-                 cv::format("%.2f", options.min_training_mcc) + " needed)";
+      a.reason = weak_fit(object, options);
       say("fixation " + std::to_string(a.index) + ": " + a.reason + ", not kept");
       report.attempts.push_back(std::move(a));
       report.rejected.push_back(std::move(object));

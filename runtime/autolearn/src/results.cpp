@@ -104,6 +104,7 @@ Json object_json(const LearnedObject& object, const Attempt& attempt) {
           {"training_mcc", object.detector.training_mcc()},
           {"members", object.detector.members()},
           {"committee_mcc", object.committee_mcc},
+          {"one_genome_mcc", object.one_genome_mcc},
           {"negative_views", object.negative_views},
           {"shape", object.detector.shape.has_value()},
           {"segmentation", attempt.segmentation},

@@ -25,6 +25,21 @@
 
 namespace icv::autolearn {
 
+// Whether one genome evolved with the whole budget replaces a committee under
+// Options::committee_floor. It must fit the rough mask better by more than kOneGenomeMargin (by less,
+// the vote's hold on other frames counted for more on the random scenes: docs/benchmarks.md, "A
+// committee, or one genome where it fits clearly better"). Where the committee fails
+// Options::min_training_mcc, its members could not agree on the region (a shadow, a patch of table,
+// two objects at once), and the genome must then fit at least kOneGenomeFit: on the random scenes a
+// weaker genome there had found a cue of its own that did not hold on other frames, most under 0.3
+// (docs/benchmarks.md, "One genome only where it fits well").
+inline constexpr double kOneGenomeMargin = 0.05;
+inline constexpr double kOneGenomeFit = 0.9;
+inline bool one_genome_replaces(double committee_mcc, double one_genome_mcc, double min_training_mcc) {
+  if (one_genome_mcc <= committee_mcc + kOneGenomeMargin) return false;
+  return committee_mcc >= min_training_mcc || one_genome_mcc >= kOneGenomeFit;
+}
+
 struct Options {
   int objects = 3;       // detectors to learn
   int max_attempts = 0;  // fixations tried in all (0: 3 per object)
@@ -54,9 +69,9 @@ struct Options {
   int committee = 5;
   int votes = 0;
   // A committee whose training MCC stays under this is set against one genome evolved with the
-  // whole budget, which replaces it if it fits the rough mask better by more than 0.05 (0: never). Members
-  // with a fifth of the budget each can miss part of a many-sided object (the scripted tea box's printed
-  // sides), and their vote then keeps only the part they share.
+  // whole budget, which replaces it if it fits the rough mask clearly better (one_genome_replaces();
+  // 0: never). Members with a fifth of the budget each can miss part of a many-sided object (the
+  // scripted tea box's printed sides), and their vote then keeps only the part they share.
   double committee_floor = 0.9;
   // Evolve a detector again with the views it was not segmented in, their oversized detections as
   // background (negatives.hpp), when it marks any there.
@@ -116,8 +131,10 @@ struct LearnedObject {  // also kept in Report::rejected when its training MCC i
   cgpip::EvolveStats stats;
   cgpip::StopReason stop = cgpip::StopReason::kMaxEvals;
   // The committee's training MCC when it stayed under Options::committee_floor and was set against
-  // one genome (the detector is then whichever fits better); 0 otherwise.
+  // one genome, and that genome's (the detector is the genome where one_genome_replaces(), else the
+  // committee); both 0 otherwise.
   double committee_mcc = 0.0;
+  double one_genome_mcc = 0.0;
 };
 
 struct Report {
