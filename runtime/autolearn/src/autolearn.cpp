@@ -232,7 +232,7 @@ void say_committee(const LearnedObject& object, const Options& options,
   std::string verdict = "one genome with the whole budget fits " + cv::format("%.3f", object.one_genome_mcc);
   if (!object.detector.is_committee())
     verdict += ", better: it replaces it";
-  else if (object.one_genome_mcc <= object.committee_mcc + kOneGenomeMargin)
+  else if (!one_genome_fits_better(object.committee_mcc, object.one_genome_mcc))
     verdict += ", no better: kept";
   else
     verdict += ", under the " + cv::format("%.2f", kOneGenomeFit) +
@@ -247,7 +247,7 @@ std::string weak_fit(const LearnedObject& object, const Options& options) {
   std::string why = "the evolved detector separates the rough mask with MCC " +
                     cv::format("%.3f", std::abs(object.detector.training_mcc())) + " only (" +
                     cv::format("%.2f", options.min_training_mcc) + " needed)";
-  if (object.detector.is_committee() && object.one_genome_mcc > object.committee_mcc + kOneGenomeMargin)
+  if (object.detector.is_committee() && one_genome_fits_better(object.committee_mcc, object.one_genome_mcc))
     why += "; one genome fits it " + cv::format("%.3f", object.one_genome_mcc) + ", under the " +
            cv::format("%.2f", kOneGenomeFit) + " asked of it there";
   return why;

@@ -35,9 +35,12 @@ namespace icv::autolearn {
 // (docs/benchmarks.md, "One genome only where it fits well").
 inline constexpr double kOneGenomeMargin = 0.05;
 inline constexpr double kOneGenomeFit = 0.9;
+inline bool one_genome_fits_better(double committee_mcc, double one_genome_mcc) {
+  return one_genome_mcc > committee_mcc + kOneGenomeMargin;
+}
 inline bool one_genome_replaces(double committee_mcc, double one_genome_mcc, double min_training_mcc) {
-  if (one_genome_mcc <= committee_mcc + kOneGenomeMargin) return false;
-  return committee_mcc >= min_training_mcc || one_genome_mcc >= kOneGenomeFit;
+  return one_genome_fits_better(committee_mcc, one_genome_mcc) &&
+         (committee_mcc >= min_training_mcc || one_genome_mcc >= kOneGenomeFit);
 }
 
 struct Options {
