@@ -73,7 +73,7 @@ cv::Mat segment_overlay(const cv::Mat& left, const st::SegmentResult& r, cv::Poi
 
 struct Flags {
   std::string left_file, right_file, out, gt_file, segment_at, mask_out, overlay_out;
-  bool wls = false, json_out = false, nonocc = false;
+  bool wls = false, full_width = false, json_out = false, nonocc = false;
   double threshold = 2.0, gt_scale = 1.0;
   int reference_width = st::kReferenceWidth;
   st::SegmentOptions seg;
@@ -85,6 +85,8 @@ void add_disparity_flags(CLI::App& app, Flags& f) {
   app.add_option("--out", f.out,
                  "Write the disparity: .png (16-bit, disparity*256, 0 = none) or .pfm (inf = none)");
   app.add_flag("--wls", f.wls, "Filter the disparity with ximgproc's WLS filter (left-right confidence)");
+  app.add_flag("--full-width", f.full_width,
+               "Pad the pair so that SGBM matches every column, the bands at the sides included");
   app.add_option("--reference-width", f.reference_width,
                  "Width the iCub SGBM defaults are scaled from (0: use them unscaled)")
       ->capture_default_str()
@@ -162,6 +164,7 @@ cv::Mat1f disparity_of(const Flags& f, const Inputs& in, json& report) {
   st::DisparityOptions options;
   options.reference_width = f.reference_width;
   options.wls = f.wls;
+  options.full_width = f.full_width;
   const auto start = std::chrono::steady_clock::now();
   cv::Mat1f disparity = st::compute_disparity(in.left, in.right, options);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -169,13 +172,14 @@ cv::Mat1f disparity_of(const Flags& f, const Inputs& in, json& report) {
   const auto p = st::effective_params(options, in.left.cols);
   report["sgbm"] = to_json(p);
   report["wls"] = f.wls;
+  report["full_width"] = f.full_width;
   report["seconds"] = seconds;
   report["density_percent"] = 100.0 * dens;
   if (!f.json_out) {
     std::cout << "disparity: " << in.left.cols << "x" << in.left.rows << ", SGBM " << p.num_disparities
-              << " disparities, block " << p.block_size << (f.wls ? ", WLS" : "") << ", " << std::fixed
-              << std::setprecision(3) << seconds << " s, density " << std::setprecision(1) << 100.0 * dens
-              << "%\n";
+              << " disparities, block " << p.block_size << (f.wls ? ", WLS" : "")
+              << (f.full_width ? ", full width" : "") << ", " << std::fixed << std::setprecision(3) << seconds
+              << " s, density " << std::setprecision(1) << 100.0 * dens << "%\n";
   }
   return disparity;
 }

@@ -172,8 +172,9 @@ TEST(RegionRelief, AnObjectStandsOffItsSurroundInDepthAPatchOfTableDoesNot) {
     ++stood;
   }
   EXPECT_GE(stood, 3) << "objects in view";
-  // Disks of the table in the lower half, 30 px or more from every object. SGBM leaves the image's
-  // sides without disparity (its range) and mismatches some of the wood's repeated grain: a patch
+  // Disks of the table in the lower half, 30 px or more from every object. SGBM leaves much of the
+  // image's sides without disparity (matches outside the other image) and mismatches some of the
+  // wood's repeated grain: a patch
   // may be not told, and a few may seem raised; most that are told lie on the table.
   cv::Mat1b near;
   cv::dilate(objects, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {61, 61}));
@@ -201,13 +202,12 @@ TEST(RegionRelief, AnObjectStandsOffItsSurroundInDepthAPatchOfTableDoesNot) {
 }
 
 // The scene's dominant surface in depth is the table: much of the table's lower half lies on it,
-// little of the objects (their bases only).
+// little of the objects (their bases only). So too over the full width, whose sides would hold
+// wrong matches but for the left-right check (without it, none of the table lay on the plane).
 TEST(RegionRelief, TheDominantSurfaceIsTheTableNotTheObjects) {
   TempDir dir;
   const Scene s = simulate(dir);
   ASSERT_FALSE(s.left.empty());
-  const cv::Mat1b surface = icv::autolearn::surface_pixels(s.left, s.right);
-  ASSERT_EQ(surface.size(), s.left.size());
   cv::Mat1b objects(s.left.size(), uchar{0});
   for (const auto& o : s.frame.at("objects")) {
     const cv::Mat truth = cv::imread(
@@ -219,15 +219,22 @@ TEST(RegionRelief, TheDominantSurfaceIsTheTableNotTheObjects) {
   cv::dilate(objects, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {41, 41}));
   table(cv::Rect(160, 300, 320, 180)).setTo(255);  // the middle of the lower part, within SGBM's range
   table.setTo(0, near);
-  const double on_table = static_cast<double>(cv::countNonZero(surface & table)) / cv::countNonZero(table);
-  const double on_objects =
-      static_cast<double>(cv::countNonZero(surface & objects)) / cv::countNonZero(objects);
-  RecordProperty("on_table", std::to_string(on_table));
-  RecordProperty("on_objects", std::to_string(on_objects));
-  EXPECT_GT(on_table, 0.4);
-  EXPECT_LT(on_objects, 0.2);
-  EXPECT_EQ(cv::countNonZero(surface != icv::autolearn::surface_pixels(s.left, s.right)), 0)
-      << "deterministic";
+  for (bool full_width : {false, true}) {
+    icv::autolearn::RegionOptions options;
+    options.full_width_disparity = full_width;
+    const cv::Mat1b surface = icv::autolearn::surface_pixels(s.left, s.right, options);
+    ASSERT_EQ(surface.size(), s.left.size());
+    const double on_table = static_cast<double>(cv::countNonZero(surface & table)) / cv::countNonZero(table);
+    const double on_objects =
+        static_cast<double>(cv::countNonZero(surface & objects)) / cv::countNonZero(objects);
+    const std::string tag = full_width ? "_full_width" : "";
+    RecordProperty("on_table" + tag, std::to_string(on_table));
+    RecordProperty("on_objects" + tag, std::to_string(on_objects));
+    EXPECT_GT(on_table, 0.4) << tag;
+    EXPECT_LT(on_objects, 0.2) << tag;
+    EXPECT_EQ(cv::countNonZero(surface != icv::autolearn::surface_pixels(s.left, s.right, options)), 0)
+        << "deterministic" << tag;
+  }
 }
 
 // The same on a disparity made up: a tilted plane (the table), a block raised 4 px on it (an

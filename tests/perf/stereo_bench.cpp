@@ -1,6 +1,6 @@
-// stereo-bench: SGBM and SGBM+WLS (icv_stereo, the iCub defaults scaled to the width) on the two
-// stereo pairs of ../shared with ground truth, at their own size and shrunk to the iCub's 320 px:
-// bad-2.0, average and RMS error on all and on non-occluded pixels (occlusion derived from the
+// stereo-bench: SGBM, SGBM+WLS and SGBM over the full width (icv_stereo, the iCub defaults scaled to the
+// width) on the two stereo pairs of ../shared with ground truth, at their own size and shrunk to the iCub's
+// 320 px: bad-2.0, average and RMS error on all and on non-occluded pixels (occlusion derived from the
 // truth), coverage, and the median time a frame; then the time of the feature segmentation.
 // Run: build/bin/stereo-bench --shared ../shared [--repeats N] [--threads N] [--json]
 #include <algorithm>
@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "common/cli.hpp"
 #include "icv/stereo/disparity.hpp"
@@ -116,9 +117,11 @@ int main(int argc, char** argv) {
     }
     for (const Pair& p : pairs) {
       const cv::Mat1b nonocc = st::nonoccluded_from_truth(p.truth);
-      for (bool wls : {false, true}) {
+      for (const auto& [wls, full_width] : {std::pair{false, false}, {true, false}, {false, true}}) {
         st::DisparityOptions options;
         options.wls = wls;
+        options.full_width = full_width;
+        const std::string method = std::string(wls ? "SGBM+WLS" : "SGBM") + (full_width ? " full width" : "");
         cv::Mat1f d;
         const double ms = median_ms(repeats, [&] { d = st::compute_disparity(p.left, p.right, options); });
         const st::DisparityErrors e = st::evaluate(d, p.truth, 2.0, nonocc);
@@ -127,7 +130,7 @@ int main(int argc, char** argv) {
         if (json_out) {
           std::cout << json{{"pair", p.name},
                             {"size", size},
-                            {"method", wls ? "SGBM+WLS" : "SGBM"},
+                            {"method", method},
                             {"num_disparities", sp.num_disparities},
                             {"block_size", sp.block_size},
                             {"all", stats_json(e.all)},
@@ -136,9 +139,9 @@ int main(int argc, char** argv) {
                            .dump()
                     << "\n";
         } else {
-          std::cout << "| " << p.name << " | " << size << " | " << (wls ? "SGBM+WLS" : "SGBM") << " | "
-                    << sp.num_disparities << ", " << sp.block_size << " | " << fmt(e.all.bad_percent, 2)
-                    << "% | " << fmt(e.all.average_error, 2) << " | " << fmt(e.all.rms_error, 2) << " | "
+          std::cout << "| " << p.name << " | " << size << " | " << method << " | " << sp.num_disparities
+                    << ", " << sp.block_size << " | " << fmt(e.all.bad_percent, 2) << "% | "
+                    << fmt(e.all.average_error, 2) << " | " << fmt(e.all.rms_error, 2) << " | "
                     << fmt(e.all.coverage, 1) << "% | " << fmt(e.all.bad_or_missing_percent, 1) << "% | "
                     << fmt(e.nonoccluded->bad_percent, 2) << "% | " << fmt(e.nonoccluded->average_error, 2)
                     << " | " << fmt(ms, 1) << " |\n";

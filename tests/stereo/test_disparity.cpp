@@ -124,6 +124,52 @@ TEST(Disparity, ExactOnASyntheticPair) {
   }
 }
 
+// The band SGBM leaves unmatched, matched with full_width: wherever the right image holds the
+// pixel's match (x - d inside it), within 1 px of the exact disparity; elsewhere as before.
+TEST(Disparity, FullWidthMatchesTheBands) {
+  const auto pair = stereo_test::box_pair();
+  const cv::Mat1b nonocc = st::nonoccluded_from_truth(pair.truth);
+  for (bool wls : {false, true}) {
+    st::DisparityOptions options;
+    options.wls = wls;
+    options.full_width = true;
+    const cv::Mat1f d = st::compute_disparity(pair.left, pair.right, options);
+    ASSERT_EQ(d.size(), pair.left.size());
+    int band = 0, right = 0;
+    const int from = 6 + 4;  // the background's disparity and the block's half: its match is inside
+    for (int y = 4; y < d.rows - 4; ++y) {
+      for (int x = from; x < 90; ++x) {
+        ++band;
+        right += st::known(d(y, x)) && std::abs(d(y, x) - pair.truth(y, x)) <= 1.0f;
+      }
+    }
+    EXPECT_GT(right, band * 9 / 10) << (wls ? "WLS" : "SGBM") << ": " << right << " of " << band;
+    const st::DisparityErrors e = st::evaluate(d, pair.truth, 1.0, nonocc);
+    ASSERT_TRUE(e.nonoccluded);
+    EXPECT_LT(e.nonoccluded->bad_percent, 3.0) << (wls ? "WLS" : "SGBM");
+    EXPECT_GT(e.nonoccluded->coverage, 85.0) << (wls ? "WLS" : "SGBM");
+  }
+}
+
+// On both real pairs the bands add pixels at no worse an error rate (a few points above SGBM's
+// own: the band holds the pixels nearest the image's side).
+TEST(Disparity, FullWidthOnTheRealPairs) {
+  ICV_REQUIRE_DATASET(aloe, stereo_test::kAloe);
+  ICV_REQUIRE_DATASET(motorcycle, stereo_test::kMotorcycle);
+  for (const auto& pair : {stereo_test::load_aloe(aloe), stereo_test::load_motorcycle(motorcycle)}) {
+    st::DisparityOptions options;
+    const st::ErrorStats plain =
+        st::error_stats(st::compute_disparity(pair.left, pair.right, options), pair.truth);
+    options.full_width = true;
+    const st::ErrorStats full =
+        st::error_stats(st::compute_disparity(pair.left, pair.right, options), pair.truth);
+    std::cout << "bad-2.0 " << plain.bad_percent << "% over " << plain.coverage << "%; full width "
+              << full.bad_percent << "% over " << full.coverage << "%\n";
+    EXPECT_GT(full.coverage, plain.coverage + 5.0);
+    EXPECT_LT(full.bad_percent, plain.bad_percent + 3.0);
+  }
+}
+
 TEST(Disparity, GreyImagesWork) {
   const auto pair = stereo_test::box_pair();
   cv::Mat l, r;

@@ -23,6 +23,7 @@ TEST(StereoTool, HelpAndVersion) {
   const auto help = icv_test::run_tool("icv-stereo", "--help", dir);
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("--wls"), std::string::npos);
+  EXPECT_NE(help.out.find("--full-width"), std::string::npos);
   EXPECT_NE(help.out.find("--segment"), std::string::npos);
   EXPECT_EQ(icv_test::run_tool("icv-stereo", "--version", dir).status, 0);
 }
@@ -56,6 +57,21 @@ TEST(StereoTool, MotorcycleDisparityErrorsAndMask) {
   ASSERT_EQ(w.status, 0) << w.err;
   EXPECT_NE(w.out.find("WLS"), std::string::npos);
   EXPECT_EQ(st::read_pfm(dir / "w.pfm").size(), cv::Size(741, 500));
+
+  // The full width: the left band matched too, more of the pixels at a like error rate.
+  const auto full = icv_test::run_tool("icv-stereo",
+                                       pair + " --full-width --gt " + q(data / "motorcycle_disp.pfm") +
+                                           " --out " + q(dir / "f.pfm") + " --json",
+                                       dir);
+  ASSERT_EQ(full.status, 0) << full.err;
+  const auto jf = nlohmann::json::parse(full.out);
+  EXPECT_TRUE(jf["full_width"].get<bool>());
+  EXPECT_GT(jf["errors"]["all"]["coverage_percent"].get<double>(),
+            j["errors"]["all"]["coverage_percent"].get<double>() + 10.0);
+  EXPECT_LT(jf["errors"]["all"]["bad_percent"].get<double>(), 10.0);
+  const cv::Mat1f f = st::read_pfm(dir / "f.pfm");
+  ASSERT_EQ(f.size(), cv::Size(741, 500));
+  EXPECT_GT(cv::countNonZero(f(cv::Rect(0, 0, 200, 500)) < 1e6f), 200 * 500 / 2);
 }
 
 TEST(StereoTool, BadInputExitsTwoWithoutOutput) {

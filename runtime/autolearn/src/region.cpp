@@ -253,6 +253,7 @@ const cv::Mat1f& disparity_of(Pair& p, const RegionOptions& o) {
     d.reference_width = 0;
     d.sgbm.min_disparity = -o.max_disparity;
     d.sgbm.num_disparities = ((2 * o.max_disparity + 15) / 16) * 16;
+    d.full_width = o.full_width_disparity;
     p.disparity = stereo::compute_disparity(p.left.bgr, p.right.bgr, d);
   }
   return p.disparity;

@@ -1,6 +1,7 @@
 #include "icv/stereo/disparity.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/ximgproc/disparity_filter.hpp>
 #include <stdexcept>
@@ -87,22 +88,11 @@ SgbmParams effective_params(const DisparityOptions& options, int width) {
   return options.sgbm.scaled(options.reference_width, width);
 }
 
-cv::Mat1f compute_disparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& options) {
-  if (left.empty() || right.empty()) throw icv::InputError("stereo pair: an image is empty");
-  if (left.size() != right.size()) {
-    throw icv::InputError("stereo pair: the left image is " + size_text(left) + " but the right is " +
-                          size_text(right) + "; they must be the same size");
-  }
-  if (left.type() != right.type() || left.depth() != CV_8U ||
-      (left.channels() != 1 && left.channels() != 3)) {
-    throw icv::InputError("stereo pair: both images must be 8-bit with 1 or 3 channels, of one type");
-  }
-  const SgbmParams p = effective_params(options, left.cols);
-  p.validate();
-  if (left.cols <= p.min_disparity + p.num_disparities + p.block_size) {
-    throw icv::InputError("stereo pair: images " + size_text(left) + " are too narrow for " +
-                          std::to_string(p.num_disparities) + " disparities");
-  }
+namespace {
+
+// The disparity of a pair already checked, by `p` (validated), with WLS where asked for.
+cv::Mat1f sgbm_disparity(const cv::Mat& left, const cv::Mat& right, const SgbmParams& p,
+                         const DisparityOptions& options) {
   cv::Ptr<cv::StereoSGBM> matcher = make_matcher(p, left.channels());
   cv::Mat left16;
   matcher->compute(left, right, left16);
@@ -124,6 +114,69 @@ cv::Mat1f compute_disparity(const cv::Mat& left, const cv::Mat& right, const Dis
   cv::Mat1b outside(out.size(), 255);
   outside(roi & cv::Rect(0, 0, out.cols, out.rows)).setTo(0);
   out.setTo(kUnknown, outside);
+  return out;
+}
+
+// sgbm_disparity of the pair padded with black by the bands SGBM cannot match, cropped back.
+cv::Mat1f padded_disparity(const cv::Mat& left, const cv::Mat& right, const SgbmParams& p,
+                           const DisparityOptions& options, int left_band, int right_band) {
+  cv::Mat padded_left, padded_right;
+  cv::copyMakeBorder(left, padded_left, 0, 0, left_band, right_band, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  cv::copyMakeBorder(right, padded_right, 0, 0, left_band, right_band, cv::BORDER_CONSTANT,
+                     cv::Scalar::all(0));
+  return sgbm_disparity(padded_left, padded_right, p, options)(cv::Rect(left_band, 0, left.cols, left.rows))
+      .clone();
+}
+
+// Leaves a band pixel's disparity d (columns under `left_band` or within `right_band` of the right
+// side) only where `from_right`, the right image's own, holds d within 1 px at x - d.
+void keep_where_the_right_agrees(cv::Mat1f& out, const cv::Mat1f& from_right, int left_band, int right_band) {
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      if (x >= left_band && x < out.cols - right_band) continue;
+      const float d = out(y, x);
+      if (!known(d)) continue;
+      const long xr = std::lround(static_cast<float>(x) - d);
+      const bool agrees = xr >= 0 && xr < out.cols && known(from_right(y, static_cast<int>(xr))) &&
+                          std::abs(from_right(y, static_cast<int>(xr)) - d) <= 1.0f;
+      if (!agrees) out(y, x) = kUnknown;
+    }
+  }
+}
+
+}  // namespace
+
+cv::Mat1f compute_disparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& options) {
+  if (left.empty() || right.empty()) throw icv::InputError("stereo pair: an image is empty");
+  if (left.size() != right.size()) {
+    throw icv::InputError("stereo pair: the left image is " + size_text(left) + " but the right is " +
+                          size_text(right) + "; they must be the same size");
+  }
+  if (left.type() != right.type() || left.depth() != CV_8U ||
+      (left.channels() != 1 && left.channels() != 3)) {
+    throw icv::InputError("stereo pair: both images must be 8-bit with 1 or 3 channels, of one type");
+  }
+  const SgbmParams p = effective_params(options, left.cols);
+  p.validate();
+  const int left_band = std::max(0, p.min_disparity + p.num_disparities);
+  const int right_band = std::max(0, -p.min_disparity);
+  const int needed = options.full_width ? p.block_size : p.min_disparity + p.num_disparities + p.block_size;
+  if (left.cols <= needed) {
+    throw icv::InputError("stereo pair: images " + size_text(left) + " are too narrow for " +
+                          std::to_string(p.num_disparities) + " disparities");
+  }
+  if (!options.full_width) return sgbm_disparity(left, right, p, options);
+  cv::Mat1f out = padded_disparity(left, right, p, options, left_band, right_band);
+  // In the bands a pixel's match often lies outside the other image, and SGBM then picks a wrong
+  // one inside it: a band's disparity is kept only where the right image's own agrees within 1 px.
+  DisparityOptions plain = options;
+  plain.wls = false;
+  cv::Mat flipped_left, flipped_right, right_disparity;
+  cv::flip(left, flipped_left, 1);
+  cv::flip(right, flipped_right, 1);
+  cv::flip(padded_disparity(flipped_right, flipped_left, p, plain, left_band, right_band), right_disparity,
+           1);
+  keep_where_the_right_agrees(out, right_disparity, left_band, right_band);
   return out;
 }
 

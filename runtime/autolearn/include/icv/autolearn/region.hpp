@@ -31,6 +31,11 @@ struct RegionOptions {
   std::vector<double> colour_tolerances{6, 10, 15};  // a, b units of 8-bit Lab; L gets 2.5x
   int max_disparity = 48;                            // |x_left - x_right| searched, working pixels
   int epipolar_band = 8;                             // rows searched either side, working pixels
+  // The dense disparity over the whole width (stereo::DisparityOptions::full_width): without it the
+  // 48 working columns at either side have none, and a region there cannot be told from the table
+  // or the wall in depth. Off: on 100 random scenes it changed good detectors 174 -> 172 and those
+  // kept under 0.3 not at all (docs/benchmarks.md, "The sides in depth").
+  bool full_width_disparity = false;
   double disparity_tolerance = 1.5;                  // the disparity region, working pixels
   double min_area = 0.004;                           // of the image: smaller is no object to learn
   double max_area = 0.20;                            // of the image: larger is the table or the wall

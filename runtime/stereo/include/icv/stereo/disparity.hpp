@@ -55,6 +55,11 @@ struct DisparityOptions {
   int reference_width = kReferenceWidth;  // 0: use `sgbm` as given, whatever the width
   bool wls = false;
   WlsParams wls_params;
+  // SGBM matches a column only where every disparity of its range stays inside both images: without
+  // this, the max(0, min + num) columns on the left and the max(0, -min) on the right get none (at
+  // 320 px with -48..48, 30% of the image). With it both images are padded by those bands (black),
+  // so that every column is matched against what the right image holds of it.
+  bool full_width = false;
 };
 
 // The SGBM parameters compute_disparity uses for images `width` wide.
