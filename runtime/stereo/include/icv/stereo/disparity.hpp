@@ -58,7 +58,8 @@ struct DisparityOptions {
   // SGBM matches a column only where every disparity of its range stays inside both images: without
   // this, the max(0, min + num) columns on the left and the max(0, -min) on the right get none (at
   // 320 px with -48..48, 30% of the image). With it both images are padded by those bands (black),
-  // so that every column is matched against what the right image holds of it.
+  // so that every column is matched against what the right image holds of it, and a band's
+  // disparity is kept where the right image's own (a second SGBM) agrees within 1 px.
   bool full_width = false;
 };
 
