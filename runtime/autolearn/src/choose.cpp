@@ -10,9 +10,11 @@ std::optional<cv::Point> fixation_in(const View& view, const saliency::Winner& w
                                      const cv::Mat1b& object) {
   cv::Point2d p = w.pixel;
   if (!(w.point && view.pose)) {
-    // No pose: the object found again by its looks, near where it was (the head moves little).
+    // No pose: the object found again by its looks, anywhere in the image. Between two views the
+    // head may have turned far: with a window of a quarter of the width, 158 of 289 candidates on
+    // random scenes 1100-1119 held in no other view, over the whole image 95.
     const cv::Point at(static_cast<int>(std::lround(w.pixel.x)), static_cast<int>(std::lround(w.pixel.y)));
-    return find_again(first.left, object, at, view.left, view.left.cols / 4, 0.5);
+    return find_again(first.left, object, at, view.left, std::max(view.left.cols, view.left.rows), 0.5);
   }
   {
     const Eigen::Vector3d in_camera = view.pose->root_from_camera.inverse() * *w.point;
