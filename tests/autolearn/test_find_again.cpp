@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "autolearn_score.hpp"
 #include "random_scene.hpp"
 #include "tool_runner.hpp"
 
@@ -22,9 +23,9 @@ struct Found {
 };
 
 cv::Mat1b mask_of(const TempDir& dir, const std::string& name, int frame) {
-  const cv::Mat m =
-      cv::imread((dir.path() / "sim/masks" / name / "left" / cv::format("%08d.png", frame)).string(),
-                 cv::IMREAD_GRAYSCALE);
+  const cv::Mat m = cv::imread(
+      (dir.path() / "sim/masks" / name / "left" / icv_autolearn_score::frame_name(frame, "png")).string(),
+      cv::IMREAD_GRAYSCALE);
   cv::Mat1b out;
   if (!m.empty()) cv::compare(m, 127, out, cv::CMP_GT);
   return out;
@@ -41,7 +42,8 @@ Found find_in(int seed) {
   std::vector<nlohmann::json> frames;
   for (std::string line; std::getline(truth, line);) frames.push_back(nlohmann::json::parse(line));
   const auto image = [&](int k) {
-    return cv::imread((dir.path() / "sim/left" / cv::format("%08d.ppm", k)).string(), cv::IMREAD_COLOR);
+    return cv::imread((dir.path() / "sim/left" / icv_autolearn_score::frame_name(k, "ppm")).string(),
+                      cv::IMREAD_COLOR);
   };
   const cv::Mat first = image(0), other = image(10);
   Found f;

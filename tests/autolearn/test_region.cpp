@@ -174,8 +174,8 @@ TEST(RegionRelief, AnObjectStandsOffItsSurroundInDepthAPatchOfTableDoesNot) {
   EXPECT_GE(stood, 3) << "objects in view";
   // Disks of the table in the lower half, 30 px or more from every object. SGBM leaves much of the
   // image's sides without disparity (matches outside the other image) and mismatches some of the
-  // wood's repeated grain: a patch
-  // may be not told, and a few may seem raised; most that are told lie on the table.
+  // wood's repeated grain: a patch may be not told, and a few may seem raised; most that are told
+  // lie on the table.
   cv::Mat1b near;
   cv::dilate(objects, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {61, 61}));
   int patches = 0, told = 0, flat = 0;
